@@ -1,0 +1,1 @@
+//! Exact clearance with parry3d-f64 (in progress).

@@ -1,0 +1,1 @@
+//! Inverse dynamics (in progress).

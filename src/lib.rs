@@ -1,0 +1,22 @@
+//! # elude
+//!
+//! Real-time path tracking for redundant serial arms whose whole body avoids fixed and moving
+//! obstacles: the iterative inverse geometric model of Perdereau, Passi and Drouin (RAS 2002) with an
+//! extended Jacobian obtained by automatic differentiation, objective terms users write once over a
+//! generic scalar, and superquadric pseudo-distance constraints checked against exact distances.
+#![warn(missing_docs)]
+
+pub mod chain;
+pub mod error;
+pub mod joint;
+pub mod kinematics;
+pub mod scalar;
+pub mod urdf;
+
+pub use chain::Chain;
+pub use error::{Error, Result};
+pub mod clearance;
+pub mod dynamics;
+pub mod obstacle;
+pub mod plot;
+pub mod robots;

@@ -1,0 +1,2 @@
+//! The elude command-line program.
+fn main() {}

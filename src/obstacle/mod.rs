@@ -1,0 +1,4 @@
+//! Obstacles: superquadric surface functions and their motion over time.
+
+pub mod motion;
+pub mod superquadric;

@@ -1,0 +1,1 @@
+//! Obstacle motion (in progress).

@@ -1,0 +1,1 @@
+//! Superquadric surface functions (in progress).

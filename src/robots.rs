@@ -1,0 +1,1 @@
+//! Robots shipped with elude (in progress).
