@@ -1,2 +1,2 @@
-//! The elude command-line program.
+//! cli
 fn main() {}

@@ -1,0 +1,273 @@
+//! Anti-collision constraints `hᵢ(q) ≤ 0` as objective terms `α Σᵢ p(hᵢ(q))` (paper sections 4, 6).
+//!
+//! Links are the segments `[M₁M₂]` between consecutive joint origins (the last one ends at the tip),
+//! see [`crate::kinematics`]; link `k` has capsule radius `r_b,k` [m]. Points are in the base frame,
+//! obstacle surface functions `S` in the obstacle frame (`x_local = Rᵀ(x − t)` with the obstacle pose at
+//! the sample time). Three constructions:
+//!
+//! * [`ConstraintKind::Points`] (eq. 46): `h = −S(X) + margin` at chosen points `X = M₁ + λ(M₂ − M₁)`
+//!   given by link index and fraction `λ`;
+//! * [`ConstraintKind::ClosestPoint`] (eqs. 39–45): for quadric obstacles (ellipse, ellipsoid, circle,
+//!   sphere), the point of each link that minimises `S`, in closed form with `λ` clamped to `[0, 1]`;
+//! * [`ConstraintKind::Euclidean`] (eqs. 48–55): for circles and spheres, `h = d_p² − d_m²` with `d_m` the
+//!   exact distance from the centre to the link segment and `d_p = r_b + r₀ + d_s`.
+//!
+//! Margins ([`MarginMode`]):
+//! * `paper` (eq. 37): `h = −S(X) + d_s²`. `S` is dimensionless, so `d_s²` [m²] is not a distance
+//!   margin: for a circle of radius r₀ it keeps `|X − c| ≥ √(r₀² + d_s²)` (eq. 57), for a superquadric
+//!   it only shifts the level set (about 1 mm for the paper's rectangle). It guarantees nothing in
+//!   metres.
+//! * `inflate`: the semi-axes grow by `d_s` and `h = −S_inflated(X)`. For a circle or sphere this is the
+//!   exact offset surface (points outside keep a distance ≥ d_s); for other shapes it is close to, but
+//!   not exactly, the offset surface, and a superquadric of exponent > 2 is inscribed in its box, so
+//!   box corners stick out of it: accepted points can be closer than d_s to a true box (see the
+//!   accuracy study).
+//!
+//! Link radii are not part of `h` for the point constructions: include them in `d_s` (the paper's
+//! convention); the Euclidean construction adds `r_b` explicitly.
+
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+use crate::kinematics::link_point;
+use crate::objective::{ConstraintCheck, SampleInfo, Term, TermContext};
+use crate::obstacle::motion::{Motion, Pose};
+use crate::obstacle::superquadric::{Quadric, Superquadric};
+use crate::penalty::Penalty;
+use crate::scalar::{Scalar, Vec3, c};
+
+/// How the margin `d_s` enters the constraint: a closed set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MarginMode {
+    /// `h = −S(X) + d_s²` (eq. 37).
+    #[default]
+    Paper,
+    /// `h = −S_inflated(X)`, semi-axes grown by `d_s`.
+    Inflate,
+}
+
+/// Which points of the arm are constrained.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConstraintKind {
+    /// Chosen points `(link, λ)` (eq. 46).
+    Points(Vec<(usize, f64)>),
+    /// The closest point of each listed link to a quadric (eqs. 39–45).
+    ClosestPoint(Vec<usize>),
+    /// Euclidean distance from a circle's or sphere's centre to each listed link (eqs. 48–55).
+    Euclidean(Vec<usize>),
+}
+
+/// A set of anti-collision constraints between the arm and one obstacle, with one penalty function.
+#[derive(Debug, Clone)]
+pub struct ObstacleConstraint {
+    name: String,
+    kind: ConstraintKind,
+    shape: Superquadric,
+    shift: f64,
+    penalty: Penalty,
+    motion: Arc<dyn Motion>,
+    pose: Pose,
+    quadric: Option<Quadric>,
+    base_quadric: Option<Quadric>,
+    /// Euclidean: `d_p,k² = (r_b,k + r₀ + d_s)²` per listed link; `r₀`.
+    dp2: Vec<f64>,
+}
+
+impl ObstacleConstraint {
+    /// Builds the constraint set. `radii[k]` is link `k`'s capsule radius [m] (used by the Euclidean
+    /// construction); `dof` bounds the link indices. Checks the shape, the margin, the penalty and
+    /// that the construction suits the shape.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        name: impl Into<String>,
+        kind: ConstraintKind,
+        shape: Superquadric,
+        margin: f64,
+        mode: MarginMode,
+        penalty: Penalty,
+        motion: Arc<dyn Motion>,
+        radii: &[f64],
+    ) -> Result<Self> {
+        let name = name.into();
+        shape.validate()?;
+        penalty.validate()?;
+        if !(margin >= 0.0 && margin.is_finite()) {
+            return Err(Error::parameter(format!("{name}: margin"), margin, "a finite margin d_s >= 0 [m]"));
+        }
+        let dof = radii.len();
+        let check_link = |k: usize| -> Result<()> {
+            if k >= dof {
+                Err(Error::parameter(format!("{name}: link"), k, format!("a link index in 0..{dof}")))
+            } else {
+                Ok(())
+            }
+        };
+        let (shape_used, shift) = match mode {
+            MarginMode::Paper => (shape, margin * margin),
+            MarginMode::Inflate => (shape.inflated(margin)?, 0.0),
+        };
+        let mut dp2 = vec![];
+        let mut quadric = None;
+        match &kind {
+            ConstraintKind::Points(points) => {
+                if points.is_empty() {
+                    return Err(Error::parameter(format!("{name}: points"), "[]", "at least one (link, fraction)"));
+                }
+                for &(k, l) in points {
+                    check_link(k)?;
+                    if !(0.0..=1.0).contains(&l) {
+                        return Err(Error::parameter(format!("{name}: fraction"), l, "a fraction in [0, 1]"));
+                    }
+                }
+            }
+            ConstraintKind::ClosestPoint(links) => {
+                links.iter().try_for_each(|&k| check_link(k))?;
+                quadric = Some(shape_used.quadric().ok_or_else(|| {
+                    Error::parameter(
+                        format!("{name}: shape"),
+                        shape.kind(),
+                        "a quadric (ellipse, circle, ellipsoid, sphere) for closest-point constraints; use points otherwise",
+                    )
+                })?);
+            }
+            ConstraintKind::Euclidean(links) => {
+                links.iter().try_for_each(|&k| check_link(k))?;
+                let r0 = match shape {
+                    Superquadric::Circle { r } | Superquadric::Sphere { r } => r,
+                    other => {
+                        return Err(Error::parameter(
+                            format!("{name}: shape"),
+                            other.kind(),
+                            "a circle or sphere for Euclidean constraints",
+                        ));
+                    }
+                };
+                dp2 = links.iter().map(|&k| (radii[k] + r0 + margin).powi(2)).collect();
+            }
+        }
+        let pose = motion.pose(0.0);
+        let mut s = ObstacleConstraint {
+            name,
+            kind,
+            shape: shape_used,
+            shift,
+            penalty,
+            motion,
+            pose,
+            quadric,
+            base_quadric: None,
+            dp2,
+        };
+        s.set_time(0.0);
+        Ok(s)
+    }
+
+    fn set_time(&mut self, t: f64) {
+        self.pose = self.motion.pose(t);
+        self.base_quadric = self.quadric.map(|q| q.transformed(&self.pose.rotation, &self.pose.translation));
+    }
+
+    /// The number of scalar constraints `hᵢ`.
+    pub fn len(&self) -> usize {
+        match &self.kind {
+            ConstraintKind::Points(p) => p.len(),
+            ConstraintKind::ClosestPoint(l) | ConstraintKind::Euclidean(l) => l.len(),
+        }
+    }
+
+    /// Whether there is no constraint.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The obstacle pose at the current sample.
+    pub fn pose(&self) -> &Pose {
+        &self.pose
+    }
+
+    /// The penalty.
+    pub fn penalty(&self) -> Penalty {
+        self.penalty
+    }
+
+    /// Calls `f(i, hᵢ)` for every constraint at the frames of `ctx`.
+    #[inline]
+    pub fn for_each_h<T: Scalar>(&self, ctx: &TermContext<'_, T>, mut f: impl FnMut(usize, T)) {
+        match &self.kind {
+            ConstraintKind::Points(points) => {
+                for (i, &(k, l)) in points.iter().enumerate() {
+                    let x = link_point(ctx.frames, k, l);
+                    let s = self.shape.surface(&self.pose.to_local(&x));
+                    f(i, c::<T>(self.shift) - s);
+                }
+            }
+            ConstraintKind::ClosestPoint(links) => {
+                if let Some(q) = &self.base_quadric {
+                    for (i, &k) in links.iter().enumerate() {
+                        let (_, v) = q.closest_on_segment(&ctx.frames[k].p, &ctx.frames[k + 1].p);
+                        f(i, c::<T>(self.shift) - v);
+                    }
+                }
+            }
+            ConstraintKind::Euclidean(links) => {
+                let n0 = self.pose.translation;
+                for (i, &k) in links.iter().enumerate() {
+                    let d2 = segment_distance2(&ctx.frames[k].p, &ctx.frames[k + 1].p, &n0);
+                    f(i, c::<T>(self.dp2[i]) - d2);
+                }
+            }
+        }
+    }
+}
+
+/// Squared distance from `n0` to the segment `[a, b]` (eqs. 51–54): `λ_m = (AN₀·AB)/(AB·AB)` clamped to
+/// `[0, 1]`, `d² = |AN₀ − λ_m AB|²`. A zero-length segment gives `|AN₀|²`.
+#[inline]
+pub fn segment_distance2<T: Scalar>(a: &Vec3<T>, b: &Vec3<T>, n0: &Vec3<f64>) -> T {
+    let an = [c::<T>(n0[0]) - a[0], c::<T>(n0[1]) - a[1], c::<T>(n0[2]) - a[2]];
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let abab = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    let anab = an[0] * ab[0] + an[1] * ab[1] + an[2] * ab[2];
+    let lambda = if abab.re() <= 0.0 {
+        T::zero()
+    } else {
+        let l = anab / abab;
+        if l.re() <= 0.0 {
+            T::zero()
+        } else if l.re() >= 1.0 {
+            T::one()
+        } else {
+            l
+        }
+    };
+    let d = [an[0] - lambda * ab[0], an[1] - lambda * ab[1], an[2] - lambda * ab[2]];
+    d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+}
+
+impl Term for ObstacleConstraint {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {
+        let mut s = T::zero();
+        let p = self.penalty;
+        self.for_each_h(ctx, |_, h| s += p.apply(h));
+        s
+    }
+
+    fn begin_sample(&mut self, sample: &SampleInfo<'_>) {
+        self.set_time(sample.t);
+    }
+
+    fn check(&self, ctx: &TermContext<'_, f64>) -> ConstraintCheck {
+        let mut out = ConstraintCheck { h_max: None, violated: 0 };
+        let p = self.penalty;
+        self.for_each_h(ctx, |_, h| {
+            out.h_max = Some(out.h_max.map_or(h, |m: f64| m.max(h)));
+            out.violated += usize::from(p.violated(h));
+        });
+        out
+    }
+}

@@ -1,0 +1,274 @@
+//! The extended model of the paper (eqs. 3–5, 33): the square system whose root is the optimal
+//! configuration of a path sample.
+//!
+//! ```text
+//! F(q) = [ f(q) ; N(q)ᵀ ∂φₑ/∂q ] ,  X_d = [ x_d ; 0 ] ,  ε = X_d − F(q) ,  J_e = ∂F/∂q   (n × n)
+//! ```
+//!
+//! For pose tasks the top block of `ε` is the task residual `x_d ⊖ f(q)` of [`crate::task`] and the top
+//! block of `J_e` is `−∂ε_x/∂q`. `N(q)` is the smooth projected basis of [`crate::nullspace`], with the
+//! reference basis `N₀` held fixed during a sample.
+//!
+//! Derivatives are exact, by forward-mode automatic differentiation over the kernels written once:
+//! * first order (`∂ε_x/∂q`, `∇φₑ`): `n` passes on [`Dual64`], seeded along each joint;
+//! * `J_e`: `n(n+1)/2` passes on [`HyperDual64`], seeded along joints `i ≤ k`, give `∂²ε_x/∂qᵢ∂q_k`
+//!   and `∇²φₑ`; then, for each column `k`, the optimality term is evaluated once more on [`Dual64`]
+//!   numbers whose derivative parts are those second derivatives, which yields `∂(Nᵀ∇φₑ)/∂q_k`,
+//!   including `∂N/∂q_k`.
+//!
+//! All buffers are allocated once in [`Extended::new`]; evaluations allocate nothing.
+
+use nalgebra::DMatrix;
+
+use crate::chain::Chain;
+use crate::kinematics::{Frame, forward};
+use crate::nullspace::{RankDeficient, reduced_gradient};
+use crate::objective::{EvalScalar, Objective, TermContext};
+use crate::scalar::{Dual64, HyperDual64};
+use crate::task::{Target, Task};
+
+/// The model a solver works on: the robot, the task and the objective.
+#[derive(Debug)]
+pub struct Problem {
+    /// The robot.
+    pub chain: Chain,
+    /// The task space.
+    pub task: Task,
+    /// The objective `φₑ`.
+    pub objective: Objective,
+}
+
+impl Problem {
+    /// The number of joints `n`.
+    pub fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+
+    /// Checks that the task has dimension `m ≤ n`.
+    pub fn validate(&self) -> crate::Result<()> {
+        let (m, n) = (self.task.dim(), self.dof());
+        if m > n {
+            return Err(crate::Error::parameter(
+                "task",
+                self.task.name(),
+                format!("a task of dimension <= {n} (the robot's degrees of freedom); this one has {m}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The per-evaluation context that is not the configuration.
+#[derive(Debug, Clone, Copy)]
+pub struct EvalContext<'a> {
+    /// The desired tip pose `x_d`.
+    pub target: &'a Target,
+    /// The previous sample's solution.
+    pub q_prev: &'a [f64],
+    /// Sample time [s].
+    pub t: f64,
+}
+
+/// Workspace and results of evaluating `F` and `J_e`.
+#[derive(Debug, Clone)]
+pub struct Extended {
+    n: usize,
+    m: usize,
+    qd: Vec<Dual64>,
+    frames_d: Vec<Frame<Dual64>>,
+    qh: Vec<HyperDual64>,
+    frames_h: Vec<Frame<HyperDual64>>,
+    /// `∂ε_x/∂q`, m × n column-major.
+    jac: Vec<f64>,
+    /// `∂²ε_x/∂qᵢ∂q_k` at `[(i·n + k)·m + a]`.
+    d2: Vec<f64>,
+    grad: Vec<f64>,
+    hess: Vec<f64>,
+    scratch: Vec<f64>,
+    jd: Vec<Dual64>,
+    gd: Vec<Dual64>,
+    zd: Vec<Dual64>,
+    z: Vec<f64>,
+    /// The extended error `ε = X_d − F(q)` (length n).
+    pub residual: Vec<f64>,
+    /// The extended Jacobian `J_e = ∂F/∂q` (n × n), valid after [`Extended::full`].
+    pub je: DMatrix<f64>,
+    /// `φₑ(q)`.
+    pub phi: f64,
+}
+
+impl Extended {
+    /// Buffers for `n` joints and a task of dimension `m ≤ n`.
+    pub fn new(n: usize, m: usize) -> Self {
+        let r = n - m;
+        Extended {
+            n,
+            m,
+            qd: vec![Dual64::from(0.0); n],
+            frames_d: vec![Frame::default(); n + 1],
+            qh: vec![HyperDual64::from(0.0); n],
+            frames_h: vec![Frame::default(); n + 1],
+            jac: vec![0.0; m * n],
+            d2: vec![0.0; n * n * m],
+            grad: vec![0.0; n],
+            hess: vec![0.0; n * n],
+            scratch: vec![0.0; n],
+            jd: vec![Dual64::from(0.0); m * n],
+            gd: vec![Dual64::from(0.0); n],
+            zd: vec![Dual64::from(0.0); r],
+            z: vec![0.0; r],
+            residual: vec![0.0; n],
+            je: DMatrix::zeros(n, n),
+            phi: 0.0,
+        }
+    }
+
+    /// The task Jacobian `∂ε_x/∂q` (m × n, column-major) of the last evaluation.
+    pub fn task_jacobian(&self) -> &[f64] {
+        &self.jac
+    }
+
+    /// The gradient `∇φₑ` of the last evaluation.
+    pub fn gradient(&self) -> &[f64] {
+        &self.grad
+    }
+
+    /// The Hessian `∇²φₑ` (n × n, column-major) of the last [`Extended::full`] evaluation.
+    pub fn hessian(&self) -> &[f64] {
+        &self.hess
+    }
+
+    /// First-order pass: the task residual `ε_x`, `∂ε_x/∂q`, `φₑ` and `∇φₑ` at `q` (`n` dual passes).
+    /// Does not touch `N₀`; follow with [`Extended::finish_value`].
+    pub fn first_order(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
+        let (n, m) = (self.n, self.m);
+        let mut eps = [Dual64::from(0.0); 6];
+        for i in 0..n {
+            for (j, qj) in self.qd.iter_mut().enumerate() {
+                *qj = Dual64::new(q[j], if i == j { 1.0 } else { 0.0 });
+            }
+            forward(&problem.chain, &self.qd, &mut self.frames_d);
+            problem.task.residual(ctx.target, &self.frames_d[n], &mut eps[..m]);
+            for a in 0..m {
+                self.jac[a + m * i] = eps[a].eps;
+            }
+            let phi = value(problem, ctx, &self.qd, &self.frames_d);
+            self.grad[i] = phi.eps;
+            if i == 0 {
+                self.phi = phi.re;
+                for a in 0..m {
+                    self.residual[a] = eps[a].re;
+                }
+            }
+        }
+    }
+
+    /// Completes `ε` after [`Extended::first_order`]: the optimality block `−N(q)ᵀ∇φₑ`.
+    pub fn finish_value(&mut self, n0: &DMatrix<f64>) -> Result<(), RankDeficient> {
+        self.scratch.copy_from_slice(&self.grad);
+        reduced_gradient(&self.jac, self.m, &mut self.scratch, n0, &mut self.z)?;
+        for (c, z) in self.z.iter().enumerate() {
+            self.residual[self.m + c] = -z;
+        }
+        Ok(())
+    }
+
+    /// `ε` at `q` (first-order passes only).
+    pub fn value(
+        &mut self,
+        problem: &Problem,
+        ctx: &EvalContext<'_>,
+        n0: &DMatrix<f64>,
+        q: &[f64],
+    ) -> Result<(), RankDeficient> {
+        self.first_order(problem, ctx, q);
+        self.finish_value(n0)
+    }
+
+    /// `ε` and `J_e` at `q` (hyper-dual passes).
+    pub fn full(
+        &mut self,
+        problem: &Problem,
+        ctx: &EvalContext<'_>,
+        n0: &DMatrix<f64>,
+        q: &[f64],
+    ) -> Result<(), RankDeficient> {
+        let (n, m) = (self.n, self.m);
+        let mut eps = [HyperDual64::from(0.0); 6];
+        for i in 0..n {
+            for k in i..n {
+                for (j, qj) in self.qh.iter_mut().enumerate() {
+                    let e1 = if j == i { 1.0 } else { 0.0 };
+                    let e2 = if j == k { 1.0 } else { 0.0 };
+                    *qj = HyperDual64::new(q[j], e1, e2, 0.0);
+                }
+                forward(&problem.chain, &self.qh, &mut self.frames_h);
+                problem.task.residual(ctx.target, &self.frames_h[n], &mut eps[..m]);
+                let phi = value(problem, ctx, &self.qh, &self.frames_h);
+                for a in 0..m {
+                    self.d2[(i * n + k) * m + a] = eps[a].eps1eps2;
+                    self.d2[(k * n + i) * m + a] = eps[a].eps1eps2;
+                }
+                self.hess[i + n * k] = phi.eps1eps2;
+                self.hess[k + n * i] = phi.eps1eps2;
+                if i == k {
+                    for a in 0..m {
+                        self.jac[a + m * i] = eps[a].eps1;
+                    }
+                    self.grad[i] = phi.eps1;
+                }
+                if i == 0 && k == 0 {
+                    self.phi = phi.re;
+                    for a in 0..m {
+                        self.residual[a] = eps[a].re;
+                    }
+                }
+            }
+        }
+        self.finish_value(n0)?;
+        for k in 0..n {
+            for a in 0..m {
+                self.je[(a, k)] = -self.jac[a + m * k];
+            }
+            for j in 0..n {
+                for a in 0..m {
+                    self.jd[a + m * j] = Dual64::new(self.jac[a + m * j], self.d2[(j * n + k) * m + a]);
+                }
+                self.gd[j] = Dual64::new(self.grad[j], self.hess[j + n * k]);
+            }
+            reduced_gradient(&self.jd, m, &mut self.gd, n0, &mut self.zd)?;
+            for (c, z) in self.zd.iter().enumerate() {
+                self.je[(m + c, k)] = z.eps;
+            }
+        }
+        Ok(())
+    }
+
+    /// `‖ε‖₂` of the last evaluation.
+    pub fn residual_norm(&self) -> f64 {
+        self.residual.iter().map(|v| v * v).sum::<f64>().sqrt()
+    }
+}
+
+#[inline]
+fn value<T: EvalScalar>(problem: &Problem, ctx: &EvalContext<'_>, q: &[T], frames: &[Frame<T>]) -> T {
+    problem.objective.value(&TermContext {
+        q,
+        frames,
+        q_prev: ctx.q_prev,
+        t: ctx.t,
+        chain: &problem.chain,
+    })
+}
+
+/// `F(q) − X_d = −ε` at `q` (its Jacobian is `J_e`), for checks against finite differences.
+pub fn offset_task_vector(
+    ext: &mut Extended,
+    problem: &Problem,
+    ctx: &EvalContext<'_>,
+    n0: &DMatrix<f64>,
+    q: &[f64],
+) -> Result<Vec<f64>, RankDeficient> {
+    ext.value(problem, ctx, n0, q)?;
+    Ok(ext.residual.iter().map(|e| -e).collect())
+}

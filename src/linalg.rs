@@ -1,0 +1,132 @@
+//! The dense linear algebra elude delegates to faer: the numerical null-space basis (SVD) and the
+//! allocation-free LU solve of the extended Jacobian. faer appears in this module only.
+//!
+//! Matrices cross the boundary as nalgebra `DMatrix<f64>` (column-major), viewed by faer without copy.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::{MatMut, MatRef, Par};
+use nalgebra::DMatrix;
+
+use crate::error::{Error, Result};
+
+/// An orthonormal basis of the null space of `jac` (m × n) from its full SVD, and the numerical
+/// rank: singular values below `max(m, n) · σ_max · 2⁻⁵²` count as zero.
+///
+/// The basis is the last `n − rank` right singular vectors, as columns of an `n × (n − rank)` matrix.
+pub fn null_space(jac: &DMatrix<f64>) -> Result<(DMatrix<f64>, usize)> {
+    let (m, n) = jac.shape();
+    if jac.iter().any(|v| !v.is_finite()) {
+        return Err(Error::parameter("jacobian", "non-finite entry", "finite entries"));
+    }
+    let view = MatRef::from_column_major_slice(jac.as_slice(), m, n);
+    let svd = view.svd().map_err(|e| Error::parameter("jacobian", format!("{e:?}"), "an SVD that converges"))?;
+    let s = svd.S().column_vector();
+    let smax = (0..s.nrows()).map(|i| s[i].abs()).fold(0.0, f64::max);
+    let tol = (m.max(n) as f64) * smax * f64::EPSILON;
+    let rank = (0..s.nrows()).filter(|&i| s[i].abs() > tol).count();
+    let v = svd.V();
+    let basis = DMatrix::from_fn(n, n - rank, |i, j| v[(i, rank + j)]);
+    Ok((basis, rank))
+}
+
+/// A reusable, allocation-free LU (partial pivoting) solver for square systems of a fixed size.
+pub struct LuSolver {
+    n: usize,
+    lu: Vec<f64>,
+    rhs: Vec<f64>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+    mem: MemBuffer,
+}
+
+impl std::fmt::Debug for LuSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LuSolver").field("n", &self.n).finish_non_exhaustive()
+    }
+}
+
+impl LuSolver {
+    /// A solver for `n × n` systems; all memory is reserved here.
+    pub fn new(n: usize) -> Self {
+        let req = factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
+            .or(solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq));
+        LuSolver {
+            n,
+            lu: vec![0.0; n * n],
+            rhs: vec![0.0; n],
+            perm: vec![0; n],
+            perm_inv: vec![0; n],
+            mem: MemBuffer::new(req),
+        }
+    }
+
+    /// Solves `a · x = b` in place (`b` becomes `x`). Returns the ratio `min |u_ii| / max |u_ii|` of the
+    /// factor's pivots, a cheap conditioning indicator; `None` (and `b` untouched) when a pivot is zero
+    /// or the result is not finite.
+    pub fn solve(&mut self, a: &DMatrix<f64>, b: &mut [f64]) -> Option<f64> {
+        let n = self.n;
+        debug_assert_eq!(a.shape(), (n, n));
+        self.lu.copy_from_slice(a.as_slice());
+        let mut lu = MatMut::from_column_major_slice_mut(&mut self.lu, n, n);
+        let (_, perm) = factor::lu_in_place(
+            lu.as_mut(),
+            &mut self.perm,
+            &mut self.perm_inv,
+            Par::Seq,
+            MemStack::new(&mut self.mem),
+            Default::default(),
+        );
+        let (mut umin, mut umax) = (f64::INFINITY, 0.0f64);
+        for i in 0..n {
+            let u = lu[(i, i)].abs();
+            umin = umin.min(u);
+            umax = umax.max(u);
+        }
+        if !(umin > 0.0 && umin.is_finite() && umax.is_finite()) {
+            return None;
+        }
+        self.rhs.copy_from_slice(b);
+        let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, n, 1);
+        let lu = lu.as_ref();
+        solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, MemStack::new(&mut self.mem));
+        if self.rhs.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        b.copy_from_slice(&self.rhs);
+        Some(umin / umax)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn null_space_of_a_wide_matrix() {
+        let j = DMatrix::from_row_slice(2, 4, &[1.0, 2.0, 3.0, 4.0, 0.5, -1.0, 0.0, 2.0]);
+        let (n, rank) = null_space(&j).unwrap();
+        assert_eq!(rank, 2);
+        assert_eq!(n.shape(), (4, 2));
+        let jn = &j * &n;
+        assert!(jn.amax() < 1e-14);
+        let ntn = n.transpose() * &n;
+        assert!((ntn - DMatrix::<f64>::identity(2, 2)).amax() < 1e-14);
+    }
+
+    #[test]
+    fn lu_solves_and_reports_singularity() {
+        let a = DMatrix::from_row_slice(3, 3, &[2.0, 1.0, 0.0, 1.0, 3.0, 1.0, 0.0, 1.0, 4.0]);
+        let x = [1.0, -2.0, 0.5];
+        let mut b: Vec<f64> = (&a * nalgebra::DVector::from_column_slice(&x)).iter().copied().collect();
+        let mut lu = LuSolver::new(3);
+        assert!(lu.solve(&a, &mut b).is_some());
+        for i in 0..3 {
+            approx::assert_abs_diff_eq!(b[i], x[i], epsilon = 1e-14);
+        }
+        let s = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0]);
+        let mut b = [1.0, 1.0, 1.0];
+        let r = lu.solve(&s, &mut b);
+        assert!(r.is_none() || r.unwrap() < 1e-15);
+    }
+}

@@ -1,0 +1,41 @@
+//! Minimum joint displacement between samples (paper eq. 47, with the square the paper omits):
+//! `φ(q) = ½ Σᵢ μᵢ (qᵢ − qᵢ(k−1))²`, `k` the path sample (not the iteration).
+//!
+//! It depends on the previous sample, so it is not repeatable on closed paths.
+
+use super::{Term, TermContext, check_weights};
+use crate::scalar::{Scalar, c};
+
+/// `½ Σ μᵢ (qᵢ − qᵢ(k−1))²` [rad²].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MinDisplacement {
+    mu: Vec<f64>,
+}
+
+impl MinDisplacement {
+    /// With per-joint weights `μ` (one per degree of freedom, finite).
+    pub fn new(mu: Vec<f64>) -> crate::Result<Self> {
+        check_weights("mu", &mu, mu.len())?;
+        Ok(MinDisplacement { mu })
+    }
+
+    /// The weights.
+    pub fn weights(&self) -> &[f64] {
+        &self.mu
+    }
+}
+
+impl Term for MinDisplacement {
+    fn name(&self) -> &str {
+        "min_displacement"
+    }
+
+    fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {
+        let mut s = T::zero();
+        for (i, &mu) in self.mu.iter().enumerate() {
+            let d = ctx.q[i] - c::<T>(ctx.q_prev[i]);
+            s += d * d * (0.5 * mu);
+        }
+        s
+    }
+}

@@ -1,0 +1,52 @@
+//! Joint-limit avoidance (Liégeois): `φ(q) = ½ Σᵢ wᵢ ((qᵢ − q̄ᵢ) / (q_maxᵢ − q_minᵢ))²`, with `q̄` the
+//! middle of each joint's range. Dimensionless; smallest at mid-range. Joints without limits
+//! (continuous) use `[−π, π]`, see [`crate::joint::Joint::range`].
+
+use super::{Term, TermContext, check_weights};
+use crate::chain::Chain;
+use crate::scalar::{Scalar, c};
+
+/// `½ Σ wᵢ ((qᵢ − q̄ᵢ)/(q_maxᵢ − q_minᵢ))²`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointLimits {
+    weights: Vec<f64>,
+    mid: Vec<f64>,
+    inv_range: Vec<f64>,
+}
+
+impl JointLimits {
+    /// From the chain's joint ranges, with per-joint weights.
+    pub fn new(chain: &Chain, weights: Vec<f64>) -> crate::Result<Self> {
+        check_weights("weights", &weights, chain.dof())?;
+        let ranges = chain.ranges();
+        for (k, &(lo, hi)) in ranges.iter().enumerate() {
+            if hi <= lo {
+                return Err(crate::Error::parameter(
+                    format!("range of joint '{}'", chain.actuated_joint(k).name),
+                    format!("[{lo}, {hi}]"),
+                    "upper > lower for a joint-limit term",
+                ));
+            }
+        }
+        Ok(JointLimits {
+            weights,
+            mid: ranges.iter().map(|&(lo, hi)| 0.5 * (lo + hi)).collect(),
+            inv_range: ranges.iter().map(|&(lo, hi)| 1.0 / (hi - lo)).collect(),
+        })
+    }
+}
+
+impl Term for JointLimits {
+    fn name(&self) -> &str {
+        "joint_limits"
+    }
+
+    fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {
+        let mut s = T::zero();
+        for i in 0..self.weights.len() {
+            let d = (ctx.q[i] - c::<T>(self.mid[i])) * self.inv_range[i];
+            s += d * d * (0.5 * self.weights[i]);
+        }
+        s
+    }
+}

@@ -1,0 +1,149 @@
+//! Run summaries (`summary.json`) and per-sample records (`trajectory.csv`).
+//!
+//! The library writes to any `std::io::Write` the caller gives; it opens no files itself.
+//! Units: metres, radians, seconds, microseconds for timings.
+
+use std::io::Write;
+
+use serde::Serialize;
+
+use crate::solver::Status;
+use crate::tracker::Trajectory;
+
+/// What a run achieved, as written to `summary.json`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Variant name (`base` when none).
+    pub variant: String,
+    /// Solved samples `K`.
+    pub samples: usize,
+    /// Largest number of corrections at one sample.
+    pub iterations_max: usize,
+    /// Mean corrections per sample.
+    pub iterations_mean: f64,
+    /// Samples that stopped at N_max.
+    pub nmax_hits: usize,
+    /// Samples that did not converge (any status but `converged`).
+    pub not_converged: usize,
+    /// Samples per status, e.g. `{"converged": 3000}`.
+    pub statuses: std::collections::BTreeMap<String, usize>,
+    /// Largest end-effector position error over the solved samples [m].
+    pub ee_error_max: f64,
+    /// Largest end-effector orientation error [rad] (pose tasks; 0 otherwise).
+    pub ee_orientation_error_max: f64,
+    /// Largest position error over the converged samples [m].
+    pub ee_error_max_converged: f64,
+    /// Whether every sample converged.
+    pub converged_all: bool,
+    /// Median wall time of a sample's solve [µs].
+    pub time_per_sample_median_us: f64,
+    /// Cyclic paths: `max_j |q_j(k) − q_j(k − samples_per_lap)|` over the last lap [rad]; null otherwise.
+    pub repeatability_rad: Option<f64>,
+    /// Smallest exact clearance over all samples [m] (negative: collision); null without obstacles.
+    pub clearance_min: Option<f64>,
+    /// Exact clearance at the start, k = 0 [m].
+    pub clearance_initial: Option<f64>,
+    /// Largest shortfall of the exact clearance below what the constraints promised [m].
+    pub promise_gap_max: Option<f64>,
+    /// Samples at which some constraint was violated (`h ≥ 0` for barriers).
+    pub violated_samples: usize,
+    /// Newton iterations that fell back to the inversion-free step.
+    pub fallbacks: usize,
+}
+
+impl Summary {
+    /// Summarises a trajectory.
+    pub fn new(scenario: &str, variant: &str, traj: &Trajectory) -> Self {
+        let solved = &traj.samples[1.min(traj.samples.len())..];
+        let reports: Vec<_> = solved.iter().filter_map(|s| s.report).collect();
+        let iterations_max = reports.iter().map(|r| r.iterations).max().unwrap_or(0);
+        let iterations_mean = if reports.is_empty() {
+            0.0
+        } else {
+            reports.iter().map(|r| r.iterations as f64).sum::<f64>() / reports.len() as f64
+        };
+        let mut statuses = std::collections::BTreeMap::new();
+        for r in &reports {
+            *statuses.entry(r.status.name().to_string()).or_insert(0) += 1;
+        }
+        let converged = |s: &&crate::tracker::Sample| s.status() == Some(Status::Converged);
+        let mut times: Vec<f64> = solved.iter().map(|s| s.micros).collect();
+        times.sort_by(f64::total_cmp);
+        let median = if times.is_empty() { 0.0 } else { times[times.len() / 2] };
+        let repeatability_rad = traj.lap.and_then(|lap| {
+            let k_end = traj.solved();
+            (lap > 0 && k_end >= 2 * lap).then(|| {
+                let mut worst = 0.0f64;
+                for k in k_end - lap + 1..=k_end {
+                    for (a, b) in traj.q(k).iter().zip(traj.q(k - lap)) {
+                        worst = worst.max((a - b).abs());
+                    }
+                }
+                worst
+            })
+        });
+        let fold_min = |it: &mut dyn Iterator<Item = f64>| it.fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))));
+        Summary {
+            scenario: scenario.into(),
+            variant: variant.into(),
+            samples: solved.len(),
+            iterations_max,
+            iterations_mean,
+            nmax_hits: reports.iter().filter(|r| r.status == Status::IterationLimit).count(),
+            not_converged: reports.iter().filter(|r| r.status != Status::Converged).count(),
+            statuses,
+            ee_error_max: solved.iter().map(|s| s.error.position).fold(0.0, f64::max),
+            ee_orientation_error_max: solved.iter().map(|s| s.error.orientation).fold(0.0, f64::max),
+            ee_error_max_converged: solved.iter().filter(converged).map(|s| s.error.position).fold(0.0, f64::max),
+            converged_all: reports.iter().all(|r| r.status == Status::Converged),
+            time_per_sample_median_us: median,
+            repeatability_rad,
+            clearance_min: fold_min(&mut traj.samples.iter().filter_map(|s| s.observation.clearance)),
+            clearance_initial: traj.samples.first().and_then(|s| s.observation.clearance),
+            promise_gap_max: fold_min(&mut traj.samples.iter().filter_map(|s| s.observation.promise_gap.map(|g| -g)))
+                .map(|g| -g),
+            violated_samples: solved.iter().filter(|s| s.violated > 0).count(),
+            fallbacks: reports.iter().map(|r| r.fallbacks).sum(),
+        }
+    }
+
+    /// The summary as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+}
+
+/// Writes `trajectory.csv`: header `k,t,q1..qn,xd1..xdm,x1..xm,iterations,residual,status,clearance`.
+/// Sample 0 has status `start`, iterations 0 and an empty residual; missing clearances are empty.
+pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()> {
+    let (n, m) = (traj.n, traj.m);
+    let mut header = vec!["k".to_string(), "t".to_string()];
+    header.extend((1..=n).map(|i| format!("q{i}")));
+    header.extend((1..=m).map(|i| format!("xd{i}")));
+    header.extend((1..=m).map(|i| format!("x{i}")));
+    header.extend(["iterations", "residual", "status", "clearance"].map(String::from));
+    writeln!(out, "{}", header.join(","))?;
+    for (k, s) in traj.samples.iter().enumerate() {
+        write!(out, "{},{}", s.k, s.t)?;
+        for v in traj.q(k) {
+            write!(out, ",{v}")?;
+        }
+        for v in &traj.xd[k * m..(k + 1) * m] {
+            write!(out, ",{v}")?;
+        }
+        for v in &traj.x[k * m..(k + 1) * m] {
+            write!(out, ",{v}")?;
+        }
+        match s.report {
+            Some(r) => write!(out, ",{},{},{}", r.iterations, r.residual, r.status.name())?,
+            None => write!(out, ",0,,start")?,
+        }
+        match s.observation.clearance {
+            Some(c) => writeln!(out, ",{c}")?,
+            None => writeln!(out, ",")?,
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,306 @@
+//! The iterative inverse geometric model (paper section 2): at one path sample, iterate on the joint
+//! positions until the extended error vanishes.
+//!
+//! ```text
+//! q_{c+1} = q_c + η Δq_c                      (eq. 6),  0 < η < 2
+//! ε_c     = X_d − F(q_c)                      (eq. 7)
+//! stop when ‖ε_c‖₂ < ε_lim                   (eq. 9), or after N_max corrections
+//! Newton:          Δq_c = J_e⁻¹ ε_c                                   (eq. 18)
+//! inversion-free:  Δq_c = J_eᵀ ε_c · (ε_cᵀ ε_c) / (2 ‖J_eᵀ ε_c‖²)      (eqs. 22–23)
+//! ```
+//!
+//! Non-convergence is a [`Status`], never an error. A singular or ill-conditioned `J_e` never produces
+//! NaN: Newton falls back to the inversion-free step for that iteration; a rank-deficient task Jacobian
+//! (kinematic singularity: the null space is undefined) stops with [`Status::Singular`]. The solver's
+//! workspace is allocated once; [`Solver::solve`] allocates nothing.
+
+use nalgebra::DMatrix;
+
+use crate::extended::{EvalContext, Extended, Problem};
+use crate::linalg::{LuSolver, null_space};
+use crate::nullspace::carry;
+use crate::objective::SampleInfo;
+use crate::task::Target;
+
+/// The correction rule: a closed set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Rule {
+    /// `Δq = J_e⁻¹ ε` (eq. 18): quadratic convergence, needs a regular `J_e`.
+    Newton,
+    /// `Δq = J_eᵀ ε (εᵀε) / (2‖J_eᵀ ε‖²)` (eqs. 22–23): no inversion, linear convergence.
+    InversionFree,
+}
+
+impl Rule {
+    /// The name used in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Rule::Newton => "newton",
+            Rule::InversionFree => "inversion_free",
+        }
+    }
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Correction rule.
+    pub rule: Rule,
+    /// Step factor η, `0 < η < 2`.
+    pub eta: f64,
+    /// Tolerance ε_lim on `‖ε‖₂`.
+    pub eps_lim: f64,
+    /// Largest number of corrections per sample, N_max.
+    pub n_max: usize,
+    /// Newton falls back to the inversion-free step when the LU pivot ratio of `J_e` is below this.
+    pub pivot_ratio_min: f64,
+}
+
+impl Default for Settings {
+    /// The reference settings: Newton, η = 1, ε_lim = 1e-6, N_max = 50.
+    fn default() -> Self {
+        Settings { rule: Rule::Newton, eta: 1.0, eps_lim: 1e-6, n_max: 50, pivot_ratio_min: 1e-13 }
+    }
+}
+
+impl Settings {
+    /// Checks the ranges: `0 < η < 2`, `ε_lim > 0`, `N_max ≥ 1`.
+    pub fn validate(&self) -> crate::Result<()> {
+        if !(self.eta > 0.0 && self.eta < 2.0) {
+            return Err(crate::Error::parameter("eta", self.eta, "0 < eta < 2"));
+        }
+        if !(self.eps_lim > 0.0 && self.eps_lim.is_finite()) {
+            return Err(crate::Error::parameter("eps_lim", self.eps_lim, "a finite tolerance > 0"));
+        }
+        if self.n_max == 0 {
+            return Err(crate::Error::parameter("n_max", self.n_max, "at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Why a solve stopped: a closed set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// `‖ε‖₂ < ε_lim`.
+    Converged,
+    /// N_max corrections without convergence.
+    IterationLimit,
+    /// The correction vanished (or the inversion-free direction `J_eᵀε` is zero) before convergence.
+    Stalled,
+    /// The task Jacobian is rank-deficient (kinematic singularity): `q` is left at the last regular iterate.
+    Singular,
+    /// A non-finite value appeared (bad target or diverging iterate): `q` is left at the last finite iterate.
+    NonFinite,
+}
+
+impl Status {
+    /// The name written in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Converged => "converged",
+            Status::IterationLimit => "iteration_limit",
+            Status::Stalled => "stalled",
+            Status::Singular => "singular",
+            Status::NonFinite => "non_finite",
+        }
+    }
+}
+
+/// The outcome of one sample's solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Report {
+    /// Corrections applied.
+    pub iterations: usize,
+    /// Final `‖ε‖₂`.
+    pub residual: f64,
+    /// Why it stopped.
+    pub status: Status,
+    /// Newton iterations that fell back to the inversion-free step.
+    pub fallbacks: usize,
+}
+
+/// The solver: settings, the reference null-space basis `N₀` and a preallocated workspace.
+#[derive(Debug)]
+pub struct Solver {
+    settings: Settings,
+    ext: Extended,
+    n0: DMatrix<f64>,
+    lu: LuSolver,
+    dq: Vec<f64>,
+    q_try: Vec<f64>,
+    scratch: Vec<f64>,
+    refreshes: usize,
+}
+
+/// Below this column norm the carried basis is replaced by a fresh SVD basis.
+const CARRY_MIN: f64 = 0.5;
+
+impl Solver {
+    /// A solver for `problem`, with the reference basis taken at `q0`.
+    pub fn new(problem: &Problem, settings: Settings, q0: &[f64]) -> crate::Result<Self> {
+        problem.validate()?;
+        settings.validate()?;
+        problem.chain.check_q(q0)?;
+        let (n, m) = (problem.dof(), problem.task.dim());
+        let mut s = Solver {
+            settings,
+            ext: Extended::new(n, m),
+            n0: DMatrix::zeros(n, n - m),
+            lu: LuSolver::new(n),
+            dq: vec![0.0; n],
+            q_try: vec![0.0; n],
+            scratch: vec![0.0; n],
+            refreshes: 0,
+        };
+        let target = Target::at([0.0; 3]);
+        let ctx = EvalContext { target: &target, q_prev: q0, t: 0.0 };
+        s.ext.first_order(problem, &ctx, q0);
+        s.refresh_basis(m)?;
+        Ok(s)
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The current reference basis `N₀` (n × (n − m)).
+    pub fn basis(&self) -> &DMatrix<f64> {
+        &self.n0
+    }
+
+    /// How many times the carried basis was replaced by a fresh SVD basis.
+    pub fn refreshes(&self) -> usize {
+        self.refreshes
+    }
+
+    /// The workspace of the last evaluation (residual, `J_e`, gradients).
+    pub fn extended(&self) -> &Extended {
+        &self.ext
+    }
+
+    fn refresh_basis(&mut self, m: usize) -> crate::Result<()> {
+        let n = self.n0.nrows();
+        let jac = DMatrix::from_column_slice(m, n, self.ext.task_jacobian());
+        let (basis, _) = null_space(&jac)?;
+        let r = self.n0.ncols();
+        for c in 0..r.min(basis.ncols()) {
+            self.n0.set_column(c, &basis.column(c));
+        }
+        self.refreshes += 1;
+        Ok(())
+    }
+
+    /// Solves one path sample in place: `q` enters as the warm start and leaves as the solution (or the
+    /// last regular iterate, see [`Status`]). Calls the objective's `begin_sample` first.
+    pub fn solve(&mut self, problem: &mut Problem, target: &Target, sample: &SampleInfo<'_>, q: &mut [f64]) -> Report {
+        problem.objective.begin_sample(sample);
+        let st = self.settings;
+        let m = problem.task.dim();
+        let mut report = Report { iterations: 0, residual: f64::NAN, status: Status::NonFinite, fallbacks: 0 };
+        if !target.is_finite() || q.iter().any(|v| !v.is_finite()) {
+            return report;
+        }
+        let ctx = EvalContext { target, q_prev: sample.q_prev, t: sample.t };
+        // Iteration 0: carry N₀ to the warm start, then evaluate ε.
+        self.ext.first_order(problem, &ctx, q);
+        match carry(self.ext.task_jacobian(), m, &mut self.n0, &mut self.scratch) {
+            Ok(quality) if quality >= CARRY_MIN => {}
+            Ok(_) => {
+                if self.refresh_basis(m).is_err() {
+                    report.status = Status::NonFinite;
+                    return report;
+                }
+            }
+            Err(_) => {
+                report.status = Status::Singular;
+                return report;
+            }
+        }
+        if self.ext.finish_value(&self.n0).is_err() {
+            report.status = Status::Singular;
+            return report;
+        }
+        loop {
+            let res = self.ext.residual_norm();
+            report.residual = res;
+            if !res.is_finite() {
+                report.status = Status::NonFinite;
+                return report;
+            }
+            if res < st.eps_lim {
+                report.status = Status::Converged;
+                return report;
+            }
+            if report.iterations >= st.n_max {
+                report.status = Status::IterationLimit;
+                return report;
+            }
+            if self.ext.full(problem, &ctx, &self.n0, q).is_err() {
+                report.status = Status::Singular;
+                return report;
+            }
+            let newton_ok = st.rule == Rule::Newton && {
+                self.dq.copy_from_slice(&self.ext.residual);
+                matches!(self.lu.solve(&self.ext.je, &mut self.dq), Some(r) if r >= st.pivot_ratio_min)
+            };
+            if st.rule == Rule::Newton && !newton_ok {
+                report.fallbacks += 1;
+            }
+            if !newton_ok && !self.inversion_free_step() {
+                report.status = Status::Stalled;
+                return report;
+            }
+            let mut step2 = 0.0;
+            let mut q2 = 0.0;
+            for j in 0..q.len() {
+                self.q_try[j] = q[j] + st.eta * self.dq[j];
+                step2 += (st.eta * self.dq[j]).powi(2);
+                q2 += q[j] * q[j];
+            }
+            if self.q_try.iter().any(|v| !v.is_finite()) {
+                report.status = Status::NonFinite;
+                return report;
+            }
+            if step2.sqrt() <= f64::EPSILON * (1.0 + q2.sqrt()) {
+                report.status = Status::Stalled;
+                return report;
+            }
+            // Evaluate at the new iterate; keep the old one if it is singular or not finite.
+            if self.ext.value(problem, &ctx, &self.n0, &self.q_try).is_err() {
+                report.iterations += 1;
+                report.status = Status::Singular;
+                let _ = self.ext.value(problem, &ctx, &self.n0, q);
+                report.residual = self.ext.residual_norm();
+                return report;
+            }
+            q.copy_from_slice(&self.q_try);
+            report.iterations += 1;
+        }
+    }
+
+    /// `Δq = J_eᵀ ε (εᵀε) / (2‖J_eᵀ ε‖²)` into `self.dq`; false when `J_eᵀ ε = 0`.
+    fn inversion_free_step(&mut self) -> bool {
+        let je = &self.ext.je;
+        let eps = &self.ext.residual;
+        let n = eps.len();
+        let ee: f64 = eps.iter().map(|v| v * v).sum();
+        let mut gg = 0.0;
+        for j in 0..n {
+            let g: f64 = (0..n).map(|i| je[(i, j)] * eps[i]).sum();
+            self.dq[j] = g;
+            gg += g * g;
+        }
+        if !(gg > 0.0 && gg.is_finite()) {
+            return false;
+        }
+        let s = ee / (2.0 * gg);
+        for v in &mut self.dq {
+            *v *= s;
+        }
+        true
+    }
+}

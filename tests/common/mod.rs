@@ -1,0 +1,76 @@
+//! Helpers shared by the behaviour tests.
+#![allow(dead_code)]
+
+use elude::Chain;
+use elude::joint::{Joint, JointKind, Limits, Link, Origin};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A seeded generator.
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+/// A uniformly random vector in [lo, hi]^n.
+pub fn uniform(rng: &mut ChaCha8Rng, n: usize, lo: f64, hi: f64) -> Vec<f64> {
+    (0..n).map(|_| rng.random_range(lo..hi)).collect()
+}
+
+/// A 7-joint spatial chain built in code with non-trivial origins (rpy) and axes, a fixed joint in
+/// the middle, and a tool offset: a generic test chain, not a real robot.
+pub fn spatial7() -> Chain {
+    let origins = [
+        ([0.0, 0.0, 0.333], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([0.0, 0.0, 0.0], [-1.5707963267948966, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([0.0, -0.316, 0.0], [1.5707963267948966, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([0.0825, 0.0, 0.0], [1.5707963267948966, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([-0.0825, 0.384, 0.0], [-1.5707963267948966, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([0.0, 0.0, 0.0], [1.5707963267948966, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([0.088, 0.0, 0.0], [1.5707963267948966, 0.1, 0.2], [0.3, 0.0, 1.0]),
+    ];
+    let mut links = vec![Link::named("l0")];
+    let mut joints = vec![];
+    for (i, (xyz, rpy, axis)) in origins.iter().enumerate() {
+        if i == 4 {
+            // a fixed joint in the middle of the chain
+            joints.push(Joint {
+                name: "fixed_mid".into(),
+                kind: JointKind::Fixed,
+                parent: links.last().unwrap().name.clone(),
+                child: "mid".into(),
+                origin: Origin { xyz: [0.01, 0.02, 0.03], rpy: [0.1, -0.2, 0.3] },
+                axis: [1.0, 0.0, 0.0],
+                limits: None,
+            });
+            links.push(Link::named("mid"));
+        }
+        let child = format!("l{}", i + 1);
+        joints.push(Joint {
+            name: format!("j{}", i + 1),
+            kind: JointKind::Revolute,
+            parent: links.last().unwrap().name.clone(),
+            child: child.clone(),
+            origin: Origin { xyz: *xyz, rpy: *rpy },
+            axis: *axis,
+            limits: Some(Limits { lower: -2.9, upper: 2.9, velocity: 2.0, effort: 80.0 }),
+        });
+        links.push(Link { name: child, inertial: None, collision_radius: Some(0.06) });
+    }
+    joints.push(Joint {
+        name: "tool".into(),
+        kind: JointKind::Fixed,
+        parent: "l7".into(),
+        child: "tool".into(),
+        origin: Origin { xyz: [0.0, 0.0, 0.107], rpy: [0.0, 0.0, -0.785] },
+        axis: [1.0, 0.0, 0.0],
+        limits: None,
+    });
+    links.push(Link::named("tool"));
+    Chain::new("spatial7", joints, links, vec![]).unwrap()
+}
+
+/// The largest absolute entry of `a − b` divided by `max(1, max |b|)`.
+pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
+}
