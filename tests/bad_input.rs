@@ -1,0 +1,69 @@
+//! Bad input gets a clear error or a reported status: never a panic, never NaN.
+
+use elude::Chain;
+use elude::extended::Problem;
+use elude::objective::{MinDisplacement, Objective, SampleInfo};
+use elude::path::Path;
+use elude::solver::{Settings, Solver, Status};
+use elude::task::{Target, Task};
+use elude::tracker::Tracker;
+
+fn problem() -> Problem {
+    Problem {
+        chain: Chain::planar(&[0.5; 4], 0.05).unwrap(),
+        task: Task::Planar,
+        objective: Objective::new().with(1.0, MinDisplacement::new(vec![1.0; 4]).unwrap()).unwrap(),
+    }
+}
+
+const QA: [f64; 4] = [0.0, -0.2, -0.20731050549194796, 1.8761866106178868];
+
+#[test]
+fn nan_or_infinite_target_is_a_status() {
+    let mut p = problem();
+    let mut solver = Solver::new(&p, Settings::default(), &QA).unwrap();
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut q = QA;
+        let sample = SampleInfo { k: 1, t: 0.001, q_prev: &QA };
+        let r = solver.solve(&mut p, &Target::at([bad, 0.2, 0.0]), &sample, &mut q);
+        assert_eq!(r.status, Status::NonFinite);
+        assert_eq!(q, QA, "q must be left untouched");
+    }
+    // As a path, a NaN sample is rejected when the run is set up.
+    let path = Path::Samples { points: vec![[1.0, 0.2, 0.0], [f64::NAN, 0.0, 0.0]] };
+    let err = Tracker::new(problem(), Settings::default(), path, 1e-3, &QA, None).unwrap_err();
+    assert!(err.to_string().contains("path.points"), "{err}");
+}
+
+#[test]
+fn unreachable_target_is_a_status_with_finite_q() {
+    let path = Path::Fixed { point: [3.0, 1.0, 0.0], duration: 0.05 };
+    let traj = Tracker::new(problem(), Settings::default(), path, 1e-3, &QA, None).unwrap().run();
+    for s in &traj.samples[1..] {
+        let r = s.report.unwrap();
+        assert_ne!(r.status, Status::Converged);
+        assert!(r.residual.is_finite());
+    }
+    assert!(traj.q.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn stretched_singular_start_is_a_status() {
+    let q0 = [0.0; 4];
+    let path = Path::Line { from: [2.0, 0.0, 0.0], to: [1.5, 0.5, 0.0], duration: 0.02, accel: 0.25, decel: 0.25 };
+    let traj = Tracker::new(problem(), Settings::default(), path, 1e-3, &q0, None).unwrap().run();
+    let r = traj.samples[1].report.unwrap();
+    assert_eq!(r.status, Status::Singular);
+    assert!(traj.q.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn nan_start_and_bad_settings_are_errors() {
+    let path = Path::Fixed { point: [1.0, 0.5, 0.0], duration: 0.01 };
+    assert!(Tracker::new(problem(), Settings::default(), path.clone(), 1e-3, &[f64::NAN; 4], None).is_err());
+    assert!(Tracker::new(problem(), Settings::default(), path.clone(), 1e-3, &[0.0; 3], None).is_err());
+    assert!(Tracker::new(problem(), Settings::default(), path.clone(), -1.0, &QA, None).is_err());
+    let bad = Settings { eta: 2.5, ..Settings::default() };
+    let e = Tracker::new(problem(), bad, path, 1e-3, &QA, None).unwrap_err();
+    assert!(e.to_string().contains("eta"), "{e}");
+}
