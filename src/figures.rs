@@ -1,0 +1,138 @@
+//! The figures of a run, as a reader would compare them with the paper's:
+//!
+//! * `configurations.svg` — successive arm configurations with the obstacles drawn at the matching
+//!   times and the desired path (Figs. 12, 14, 16, 18, 19, 21, 24, 25); 3-D tasks get the projections
+//!   `configurations_xy.svg` and `configurations_xz.svg`;
+//! * `iterations.svg` — corrections per sample (Figs. 22–23);
+//! * `ee_error.svg` — end-effector position error over time (Fig. 26), log scale [m];
+//! * `clearance.svg` — exact clearance over time [m], when obstacles are monitored;
+//! * `torques.svg` — joint torques [N·m] by recursive Newton–Euler inverse dynamics of the sampled
+//!   joint trajectory (Figs. 13, 15, 17), when the robot description has inertias. Gravity is taken
+//!   along the base −z axis (9.81 m/s²): for the planar 4R, whose joints turn about z, the torques are
+//!   then purely inertial, as for an arm moving in a horizontal plane.
+
+use crate::chain::Chain;
+use crate::error::Result;
+use crate::kinematics::{Frame, forward};
+use crate::path::Path;
+use crate::plot::{ArmFrame, Polyline, Series, configurations_svg, step_series_svg, time_series_svg};
+use crate::scenario::Scenario;
+use crate::scene::Scene;
+use crate::suite::Figure;
+use crate::task::Task;
+use crate::tracker::Trajectory;
+
+/// Number of outline points per obstacle.
+const OUTLINE_POINTS: usize = 181;
+
+/// Draws every figure of a run.
+pub fn draw(
+    scenario: &Scenario,
+    chain: &Chain,
+    task: Task,
+    scene: &Scene,
+    path: &Path,
+    traj: &Trajectory,
+) -> Result<Vec<Figure>> {
+    let label = scenario.label();
+    let dt = traj.dt;
+    let k_end = traj.solved();
+    let window = scenario.spec.figures.window.map_or(k_end, |w| ((w / dt).round() as usize).min(k_end));
+    let every = scenario.spec.figures.every.map_or((window / 12).max(1), |e| ((e / dt).round() as usize).max(1));
+    let mut frames = vec![Frame::<f64>::default(); chain.dof() + 1];
+    let projections: &[(usize, usize, &str)] = match task {
+        Task::Planar => &[(0, 1, "configurations.svg")],
+        _ => &[(0, 1, "configurations_xy.svg"), (0, 2, "configurations_xz.svg")],
+    };
+    let mut figures = vec![];
+    for &(a, b, file) in projections {
+        let mut arms = vec![];
+        let mut k = 0;
+        while k <= window {
+            forward(chain, traj.q(k), &mut frames);
+            let t = k as f64 * dt;
+            let mut joints = vec![[0.0, 0.0]];
+            joints.extend(frames.iter().map(|f| [f.p[a], f.p[b]]));
+            let obstacles = scene.obstacles().iter().map(|o| outline(o, t, a, b)).collect();
+            arms.push(ArmFrame { t, joints, obstacles });
+            k += every;
+        }
+        let path_pts: Vec<[f64; 2]> = (0..=window).map(|k| path.position(k, dt)).map(|p| [p[a], p[b]]).collect();
+        let title = format!("{label}: successive configurations");
+        figures.push(Figure { file: file.into(), svg: configurations_svg(&title, &arms, &path_pts, &[])? });
+    }
+    let solved = &traj.samples[1..];
+    let series = |name: &str, f: &dyn Fn(&crate::tracker::Sample) -> Option<f64>| Series {
+        name: name.into(),
+        points: solved.iter().filter_map(|s| f(s).map(|v| [s.t, v])).collect(),
+    };
+    let its = series("iterations", &|s| s.report.map(|r| r.iterations as f64));
+    figures.push(Figure {
+        file: "iterations.svg".into(),
+        svg: step_series_svg(&format!("{label}: iterations per sample"), "t [s]", "iterations", &[its])?,
+    });
+    let err = series("position error", &|s| Some(s.error.position));
+    figures.push(Figure {
+        file: "ee_error.svg".into(),
+        svg: time_series_svg(&format!("{label}: end-effector position error"), "t [s]", "error [m]", &[err], true)?,
+    });
+    if traj.samples.iter().any(|s| s.observation.clearance.is_some()) {
+        let all = &traj.samples[..];
+        let clear = Series {
+            name: "clearance".into(),
+            points: all.iter().filter_map(|s| s.observation.clearance.map(|c| [s.t, c])).collect(),
+        };
+        figures.push(Figure {
+            file: "clearance.svg".into(),
+            svg: time_series_svg(&format!("{label}: exact clearance"), "t [s]", "clearance [m]", &[clear], false)?,
+        });
+    }
+    if chain.links().iter().any(|l| l.inertial.is_some()) {
+        let qs: Vec<Vec<f64>> = (0..=k_end).map(|k| traj.q(k).to_vec()).collect();
+        let tau = crate::dynamics::torques_along(chain, &qs, dt, [0.0, 0.0, -9.81])?;
+        let series: Vec<Series> = (0..chain.dof())
+            .map(|j| Series {
+                name: format!("joint {}", j + 1),
+                points: tau.iter().enumerate().map(|(k, t)| [k as f64 * dt, t[j]]).collect(),
+            })
+            .collect();
+        figures.push(Figure {
+            file: "torques.svg".into(),
+            svg: time_series_svg(&format!("{label}: joint torques"), "t [s]", "torque [N·m]", &series, false)?,
+        });
+    }
+    Ok(figures)
+}
+
+/// The outline of an obstacle's surface `S = 0` in the plane of base axes `(a, b)` through the
+/// obstacle centre at time `t`: along each ray from the centre, the root of `S` found by bisection
+/// (superquadrics are star-shaped about their centre).
+fn outline(o: &crate::scene::SceneObstacle, t: f64, a: usize, b: usize) -> Polyline {
+    let pose = o.motion.pose(t);
+    let mut points = Vec::with_capacity(OUTLINE_POINTS);
+    for i in 0..OUTLINE_POINTS {
+        let th = i as f64 / (OUTLINE_POINTS - 1) as f64 * std::f64::consts::TAU;
+        let mut dir = [0.0; 3];
+        dir[a] = th.cos();
+        dir[b] = th.sin();
+        // Ray in base axes, expressed in the obstacle frame: Rᵀ dir.
+        let r = &pose.rotation;
+        let local: [f64; 3] = std::array::from_fn(|j| (0..3).map(|i| r[i][j] * dir[i]).sum());
+        let s = |rho: f64| o.shape.value(&[local[0] * rho, local[1] * rho, local[2] * rho]);
+        let (mut lo, mut hi) = (0.0, 1e-3);
+        while s(hi) < 0.0 && hi < 1e3 {
+            hi *= 2.0;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if s(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let rho = 0.5 * (lo + hi);
+        points.push([pose.translation[a] + rho * dir[a], pose.translation[b] + rho * dir[b]]);
+    }
+    Polyline { points, closed: true }
+}
