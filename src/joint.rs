@@ -117,13 +117,11 @@ impl Joint {
                     format!("a {} joint needs <limit lower=.. upper=..>", self.kind.name()),
                 ));
             }
-            (_, Some(l)) if !(l.lower.is_finite() && l.upper.is_finite() && l.lower <= l.upper) => {
-                if self.kind != JointKind::Continuous {
-                    return Err(bad(
-                        "limit",
-                        format!("lower {} upper {}: need finite lower <= upper", l.lower, l.upper),
-                    ));
-                }
+            (kind, Some(l))
+                if kind != JointKind::Continuous
+                    && !(l.lower.is_finite() && l.upper.is_finite() && l.lower <= l.upper) =>
+            {
+                return Err(bad("limit", format!("lower {} upper {}: need finite lower <= upper", l.lower, l.upper)));
             }
             _ => {}
         }
