@@ -51,7 +51,7 @@ use parry3d_f64::shape::{Ball, Cone, Cuboid, Cylinder, Segment, SupportMap};
 use crate::error::check_finite;
 use crate::{Error, Result};
 
-/// Half-height [m] of the prisms that model the planar obstacles [`TrueShape::circle`] and
+/// Half-height \[m\] of the prisms that model the planar obstacles [`TrueShape::circle`] and
 /// [`TrueShape::rectangle`] (much larger than any planar workspace, so that the shortest way out of a
 /// penetration is always in the plane).
 pub const PLANAR_HALF_HEIGHT: f64 = 10.0;
@@ -61,30 +61,30 @@ pub const PLANAR_HALF_HEIGHT: f64 = 10.0;
 pub enum TrueShape {
     /// A ball.
     Ball {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// A rectangular box, axis-aligned in the local frame.
     Cuboid {
-        /// Half side lengths along local x, y, z [m].
+        /// Half side lengths along local x, y, z \[m\].
         half_extents: [f64; 3],
     },
     /// A solid circular cylinder with its axis along local `z`.
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Half the length along local `z` [m].
+        /// Half the length along local `z` \[m\].
         half_height: f64,
     },
     /// A solid circular cone with its axis along local `z`: base disc at `z = −half_height`, apex at
     /// `z = +half_height`.
     Cone {
-        /// Radius of the base [m].
+        /// Radius of the base \[m\].
         radius: f64,
-        /// Half the distance from base to apex [m].
+        /// Half the distance from base to apex \[m\].
         half_height: f64,
     },
-    /// The convex hull of a set of points (local coordinates [m]).
+    /// The convex hull of a set of points (local coordinates \[m\]).
     ConvexPolyhedron {
         /// The points; at least four, not all coplanar.
         points: Vec<[f64; 3]>,
@@ -92,13 +92,13 @@ pub enum TrueShape {
 }
 
 impl TrueShape {
-    /// A planar disc of radius `radius` [m] for arms in the plane `z = 0`: a `z`-axis cylinder of
+    /// A planar disc of radius `radius` \[m\] for arms in the plane `z = 0`: a `z`-axis cylinder of
     /// half-height [`PLANAR_HALF_HEIGHT`].
     pub fn circle(radius: f64) -> Self {
         TrueShape::Cylinder { radius, half_height: PLANAR_HALF_HEIGHT }
     }
 
-    /// A planar rectangle with half side lengths `half_x` × `half_y` [m] along local x and y, for arms in
+    /// A planar rectangle with half side lengths `half_x` × `half_y` \[m\] along local x and y, for arms in
     /// the plane `z = 0`: a cuboid of half-height [`PLANAR_HALF_HEIGHT`].
     pub fn rectangle(half_x: f64, half_y: f64) -> Self {
         TrueShape::Cuboid { half_extents: [half_x, half_y, PLANAR_HALF_HEIGHT] }
@@ -176,7 +176,7 @@ pub struct Placement {
     /// Rotation matrix, stored as rows (`rotation[row][col]`), mapping shape-local directions to base
     /// directions. Must be a proper rotation (orthonormal, determinant +1).
     pub rotation: [[f64; 3]; 3],
-    /// Position of the shape's local origin in base coordinates [m].
+    /// Position of the shape's local origin in base coordinates \[m\].
     pub translation: [f64; 3],
 }
 
@@ -186,7 +186,7 @@ impl Placement {
         Placement { rotation: crate::scalar::IDENTITY, translation: [0.0; 3] }
     }
 
-    /// A placement in the plane: translation `(x, y, 0)` [m] and rotation by `angle` [rad] about `z`.
+    /// A placement in the plane: translation `(x, y, 0)` \[m\] and rotation by `angle` \[rad\] about `z`.
     pub fn planar(x: f64, y: f64, angle: f64) -> Self {
         let (s, c) = angle.sin_cos();
         Placement { rotation: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]], translation: [x, y, 0.0] }
@@ -239,11 +239,11 @@ impl Default for Placement {
 /// A link volume: the set of points within `radius` of the segment `a`–`b` (base coordinates).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Capsule {
-    /// First end of the core segment [m].
+    /// First end of the core segment \[m\].
     pub a: [f64; 3],
-    /// Second end of the core segment [m]; `a == b` makes the capsule a ball.
+    /// Second end of the core segment \[m\]; `a == b` makes the capsule a ball.
     pub b: [f64; 3],
-    /// Radius [m], non-negative.
+    /// Radius \[m\], non-negative.
     pub radius: f64,
 }
 
@@ -372,7 +372,7 @@ impl ExactShape {
         Ok(ExactShape { inner })
     }
 
-    /// Signed distance [m] between `capsule` and this shape placed by `placement`: the minimum
+    /// Signed distance \[m\] between `capsule` and this shape placed by `placement`: the minimum
     /// Euclidean distance when apart, minus the penetration depth when overlapping (see the
     /// [module documentation](self)). Never NaN for finite input.
     pub fn signed_distance(&self, placement: &Placement, capsule: &Capsule) -> f64 {
@@ -638,7 +638,7 @@ fn golden_min(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
     best
 }
 
-/// Signed distance [m] between `capsule` (base coordinates) and `shape` placed by `placement`:
+/// Signed distance \[m\] between `capsule` (base coordinates) and `shape` placed by `placement`:
 /// positive separation, or minus the penetration depth. Builds the parry shape on every call; use
 /// [`ExactShape::signed_distance`] in loops. An invalid shape (see [`TrueShape::validate`]) yields NaN.
 pub fn signed_distance(shape: &TrueShape, placement: &Placement, capsule: &Capsule) -> f64 {
@@ -648,7 +648,7 @@ pub fn signed_distance(shape: &TrueShape, placement: &Placement, capsule: &Capsu
     }
 }
 
-/// The smallest signed distance [m] between `shape` (placed by `placement`) and any of `capsules`,
+/// The smallest signed distance \[m\] between `shape` (placed by `placement`) and any of `capsules`,
 /// with the index of the capsule that attains it (the first one on ties). Returns `(+∞, 0)` for an
 /// empty slice.
 pub fn min_clearance(shape: &ExactShape, placement: &Placement, capsules: &[Capsule]) -> (f64, usize) {
