@@ -112,7 +112,11 @@ impl ObstacleConstraint {
         match &kind {
             ConstraintKind::Points(points) => {
                 if points.is_empty() {
-                    return Err(Error::parameter(format!("{name}: points"), "[]", "at least one (link, fraction)"));
+                    return Err(Error::parameter(
+                        format!("{name}: points"),
+                        "[]",
+                        "at least one (link, fraction)",
+                    ));
                 }
                 for &(k, l) in points {
                     check_link(k)?;

@@ -252,13 +252,7 @@ impl Extended {
 
 #[inline]
 fn value<T: EvalScalar>(problem: &Problem, ctx: &EvalContext<'_>, q: &[T], frames: &[Frame<T>]) -> T {
-    problem.objective.value(&TermContext {
-        q,
-        frames,
-        q_prev: ctx.q_prev,
-        t: ctx.t,
-        chain: &problem.chain,
-    })
+    problem.objective.value(&TermContext { q, frames, q_prev: ctx.q_prev, t: ctx.t, chain: &problem.chain })
 }
 
 /// `F(q) − X_d = −ε` at `q` (its Jacobian is `J_e`), for checks against finite differences.

@@ -38,7 +38,8 @@ pub fn draw(
     let dt = traj.dt;
     let k_end = traj.solved();
     let window = scenario.spec.figures.window.map_or(k_end, |w| ((w / dt).round() as usize).min(k_end));
-    let every = scenario.spec.figures.every.map_or((window / 12).max(1), |e| ((e / dt).round() as usize).max(1));
+    let every =
+        scenario.spec.figures.every.map_or((window / 12).max(1), |e| ((e / dt).round() as usize).max(1));
     let mut frames = vec![Frame::<f64>::default(); chain.dof() + 1];
     let projections: &[(usize, usize, &str)] = match task {
         Task::Planar => &[(0, 1, "configurations.svg")],
@@ -57,7 +58,8 @@ pub fn draw(
             arms.push(ArmFrame { t, joints, obstacles });
             k += every;
         }
-        let path_pts: Vec<[f64; 2]> = (0..=window).map(|k| path.position(k, dt)).map(|p| [p[a], p[b]]).collect();
+        let path_pts: Vec<[f64; 2]> =
+            (0..=window).map(|k| path.position(k, dt)).map(|p| [p[a], p[b]]).collect();
         let title = format!("{label}: successive configurations");
         figures.push(Figure { file: file.into(), svg: configurations_svg(&title, &arms, &path_pts, &[])? });
     }
@@ -74,7 +76,13 @@ pub fn draw(
     let err = series("position error", &|s| Some(s.error.position));
     figures.push(Figure {
         file: "ee_error.svg".into(),
-        svg: time_series_svg(&format!("{label}: end-effector position error"), "t [s]", "error [m]", &[err], true)?,
+        svg: time_series_svg(
+            &format!("{label}: end-effector position error"),
+            "t [s]",
+            "error [m]",
+            &[err],
+            true,
+        )?,
     });
     if traj.samples.iter().any(|s| s.observation.clearance.is_some()) {
         let all = &traj.samples[..];
@@ -84,7 +92,13 @@ pub fn draw(
         };
         figures.push(Figure {
             file: "clearance.svg".into(),
-            svg: time_series_svg(&format!("{label}: exact clearance"), "t [s]", "clearance [m]", &[clear], false)?,
+            svg: time_series_svg(
+                &format!("{label}: exact clearance"),
+                "t [s]",
+                "clearance [m]",
+                &[clear],
+                false,
+            )?,
         });
     }
     if chain.links().iter().any(|l| l.inertial.is_some()) {
@@ -98,7 +112,13 @@ pub fn draw(
             .collect();
         figures.push(Figure {
             file: "torques.svg".into(),
-            svg: time_series_svg(&format!("{label}: joint torques"), "t [s]", "torque [N·m]", &series, false)?,
+            svg: time_series_svg(
+                &format!("{label}: joint torques"),
+                "t [s]",
+                "torque [N·m]",
+                &series,
+                false,
+            )?,
         });
     }
     Ok(figures)

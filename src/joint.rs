@@ -121,7 +121,10 @@ impl Joint {
                 if kind != JointKind::Continuous
                     && !(l.lower.is_finite() && l.upper.is_finite() && l.lower <= l.upper) =>
             {
-                return Err(bad("limit", format!("lower {} upper {}: need finite lower <= upper", l.lower, l.upper)));
+                return Err(bad(
+                    "limit",
+                    format!("lower {} upper {}: need finite lower <= upper", l.lower, l.upper),
+                ));
             }
             _ => {}
         }

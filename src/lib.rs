@@ -6,25 +6,25 @@
 //! generic scalar, and superquadric pseudo-distance constraints checked against exact distances.
 #![warn(missing_docs)]
 
-// pub mod avoidance;
+pub mod avoidance;
 pub mod chain;
-pub mod extended;
-// pub mod figures;
 pub mod error;
+pub mod extended;
+pub mod figures;
 pub mod joint;
 pub mod kinematics;
 pub mod linalg;
 pub mod nullspace;
 pub mod objective;
 pub mod path;
-// pub mod scenario;
 pub mod penalty;
+pub mod scalar;
+pub mod scenario;
+pub mod scene;
+pub mod solver;
+pub mod suite;
 pub mod task;
 pub mod tracker;
-pub mod scalar;
-// pub mod scene;
-pub mod solver;
-// pub mod suite;
 pub mod urdf;
 
 pub use chain::Chain;

@@ -20,7 +20,8 @@ pub fn null_space(jac: &DMatrix<f64>) -> Result<(DMatrix<f64>, usize)> {
         return Err(Error::parameter("jacobian", "non-finite entry", "finite entries"));
     }
     let view = MatRef::from_column_major_slice(jac.as_slice(), m, n);
-    let svd = view.svd().map_err(|e| Error::parameter("jacobian", format!("{e:?}"), "an SVD that converges"))?;
+    let svd =
+        view.svd().map_err(|e| Error::parameter("jacobian", format!("{e:?}"), "an SVD that converges"))?;
     let s = svd.S().column_vector();
     let smax = (0..s.nrows()).map(|i| s[i].abs()).fold(0.0, f64::max);
     let tol = (m.max(n) as f64) * smax * f64::EPSILON;

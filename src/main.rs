@@ -1,2 +1,209 @@
-//! cli
-fn main() {}
+//! The `elude` command-line program: runs scenarios and the reference suite, inspects robots.
+//!
+//! `elude` with no arguments runs the built-in reference suite on the embedded planar 4R and writes
+//! every run's `summary.json`, `trajectory.csv` and figures under `elude-out/<scenario>/<variant>/`.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand};
+
+use elude::report::{Summary, write_csv};
+use elude::scenario::ScenarioFile;
+use elude::suite::{self, RunOutput};
+
+#[derive(Parser)]
+#[command(
+    name = "elude",
+    version,
+    about = "Real-time path tracking with whole-arm obstacle avoidance for redundant serial robots"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the built-in reference suite (the default).
+    Suite {
+        /// Output folder.
+        #[arg(long, default_value = "elude-out")]
+        out: PathBuf,
+        /// Only these scenarios (comma separated).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+    },
+    /// Run a scenario file (or a built-in scenario by name).
+    Run {
+        /// Scenario file (TOML) or built-in scenario name.
+        file: String,
+        /// Variant to run (default: every variant, or the base document when it has none).
+        #[arg(long)]
+        variant: Option<String>,
+        /// Output folder (default: elude-out/<scenario>[/<variant>]).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Print and validate the chain of a URDF file.
+    Inspect {
+        /// URDF file.
+        file: PathBuf,
+        /// Root link (default: the tree's root).
+        #[arg(long)]
+        root: Option<String>,
+        /// Tip link (default: the only leaf).
+        #[arg(long)]
+        tip: Option<String>,
+    },
+    /// Print the tip pose and geometric Jacobian of a URDF chain at a configuration, as JSON.
+    Fk {
+        /// URDF file.
+        file: PathBuf,
+        /// Tip link.
+        #[arg(long)]
+        tip: String,
+        /// Root link (default: the tree's root).
+        #[arg(long)]
+        root: Option<String>,
+        /// Joint values, comma separated [rad or m].
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        q: Vec<f64>,
+    },
+}
+
+fn main() {
+    if let Err(e) = real_main() {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn real_main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command.unwrap_or(Command::Suite { out: "elude-out".into(), only: vec![] }) {
+        Command::Suite { out, only } => run_suite(&out, &only),
+        Command::Run { file, variant, out } => run_file(&file, variant.as_deref(), out),
+        Command::Inspect { file, root, tip } => {
+            let text = fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
+            let report = elude::urdf::inspect_str(
+                &text,
+                &file.display().to_string(),
+                root.as_deref(),
+                tip.as_deref(),
+            )?;
+            println!("{report}");
+            Ok(())
+        }
+        Command::Fk { file, tip, root, q } => {
+            let chain = elude::urdf::load_file(&file, root.as_deref(), Some(&tip), &[])?;
+            let json = elude::urdf::fk_json(&chain, &q)?;
+            println!("{}", serde_json::to_string_pretty(&json)?);
+            Ok(())
+        }
+    }
+}
+
+fn run_suite(out: &Path, only: &[String]) -> Result<()> {
+    let files = suite::builtins()?;
+    for o in only {
+        if !files.iter().any(|f| &f.name == o) {
+            bail!(
+                "unknown scenario '{o}'; valid: {}",
+                files.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ")
+            );
+        }
+    }
+    let mut rows = vec![];
+    for file in files.iter().filter(|f| only.is_empty() || only.contains(&f.name)) {
+        for v in file.variant_names() {
+            let dir = out.join(&file.name).join(v);
+            let output = run_one(file, Some(v), &dir)?;
+            rows.push(output.summary);
+        }
+    }
+    print_table(&rows);
+    println!("\noutputs under {}/<scenario>/<variant>/", out.display());
+    Ok(())
+}
+
+fn run_file(file: &str, variant: Option<&str>, out: Option<PathBuf>) -> Result<()> {
+    let path = Path::new(file);
+    let sf = if path.exists() { ScenarioFile::load(path)? } else { suite::builtin(file)? };
+    let variants: Vec<Option<String>> = match variant {
+        Some(v) => vec![Some(v.to_string())],
+        None if sf.variant_names().is_empty() => vec![None],
+        None => sf.variant_names().into_iter().map(|s| Some(s.to_string())).collect(),
+    };
+    let mut rows = vec![];
+    for v in &variants {
+        let dir = match (&out, v) {
+            (Some(o), _) if variants.len() == 1 => o.clone(),
+            (Some(o), Some(v)) => o.join(v),
+            (None, Some(v)) => PathBuf::from("elude-out").join(&sf.name).join(v),
+            (_, None) => PathBuf::from("elude-out").join(&sf.name),
+        };
+        rows.push(run_one(&sf, v.as_deref(), &dir)?.summary);
+    }
+    print_table(&rows);
+    Ok(())
+}
+
+fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<RunOutput> {
+    let scenario = file.resolve(variant)?;
+    let output = suite::run(&scenario).with_context(|| format!("running {}", scenario.label()))?;
+    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    fs::write(dir.join("summary.json"), output.summary.to_json())?;
+    let mut csv = std::io::BufWriter::new(fs::File::create(dir.join("trajectory.csv"))?);
+    write_csv(&output.trajectory, &mut csv)?;
+    csv.flush()?;
+    for f in &output.figures {
+        fs::write(dir.join(&f.file), &f.svg)?;
+    }
+    if let Some(c) = output.summary.clearance_initial {
+        if c < 0.0 {
+            eprintln!(
+                "warning: {}: the arm already overlaps an obstacle at the start (clearance {c:.4} m)",
+                scenario.label()
+            );
+        }
+    }
+    Ok(output)
+}
+
+fn opt(v: Option<f64>, prec: usize) -> String {
+    v.map_or("-".into(), |v| format!("{v:.prec$}"))
+}
+
+fn print_table(rows: &[Summary]) {
+    println!(
+        "{:<32} {:<15} {:>7} {:>6} {:>7} {:>6} {:>11} {:>11} {:>9} {:>11}",
+        "scenario",
+        "variant",
+        "samples",
+        "it.max",
+        "it.mean",
+        "N_max",
+        "ee_err_max",
+        "clear_min",
+        "us/sample",
+        "repeat_rad"
+    );
+    for s in rows {
+        println!(
+            "{:<32} {:<15} {:>7} {:>6} {:>7.3} {:>6} {:>11.3e} {:>11} {:>9.2} {:>11}",
+            s.scenario,
+            s.variant,
+            s.samples,
+            s.iterations_max,
+            s.iterations_mean,
+            s.nmax_hits,
+            s.ee_error_max,
+            opt(s.clearance_min, 4),
+            s.time_per_sample_median_us,
+            s.repeatability_rad.map_or("-".into(), |r| format!("{r:.2e}")),
+        );
+    }
+}

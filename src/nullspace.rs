@@ -164,7 +164,12 @@ pub fn reduced_gradient<T: Scalar>(
 /// column-major): each column is projected onto ker J, then the columns are orthonormalised by
 /// modified Gram–Schmidt. Returns the smallest column norm met before normalisation (1 when the basis
 /// was already exact, near 0 when it has lost a direction); `scratch` has length n.
-pub fn carry(jac: &[f64], m: usize, n0: &mut DMatrix<f64>, scratch: &mut [f64]) -> Result<f64, RankDeficient> {
+pub fn carry(
+    jac: &[f64],
+    m: usize,
+    n0: &mut DMatrix<f64>,
+    scratch: &mut [f64],
+) -> Result<f64, RankDeficient> {
     let (n, r) = n0.shape();
     let gram = Gram::new(jac, m, n)?;
     let mut worst = f64::INFINITY;

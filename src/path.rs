@@ -92,7 +92,11 @@ impl Path {
                 let nu = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
                 let nv = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
                 if (nu - 1.0).abs() > 1e-9 || (nv - 1.0).abs() > 1e-9 || d.abs() > 1e-9 {
-                    return Err(Error::parameter("path.u, path.v", format!("{u:?}, {v:?}"), "orthonormal axes"));
+                    return Err(Error::parameter(
+                        "path.u, path.v",
+                        format!("{u:?}, {v:?}"),
+                        "orthonormal axes",
+                    ));
                 }
                 Ok(())
             }
@@ -146,7 +150,11 @@ impl Path {
         match self {
             Path::Line { from, to, duration, accel, decel } => {
                 let s = trapezoid(t, *duration, *accel, *decel);
-                [from[0] + s * (to[0] - from[0]), from[1] + s * (to[1] - from[1]), from[2] + s * (to[2] - from[2])]
+                [
+                    from[0] + s * (to[0] - from[0]),
+                    from[1] + s * (to[1] - from[1]),
+                    from[2] + s * (to[2] - from[2]),
+                ]
             }
             Path::Circle { center, radius, speed, start_angle, u, v, .. } => {
                 let th = start_angle + speed / radius * t;
@@ -193,7 +201,11 @@ mod tests {
         approx::assert_abs_diff_eq!(trapezoid(3.0, t, a, d), 1.0, epsilon = 1e-15);
         approx::assert_abs_diff_eq!(trapezoid(1.5, t, a, d), 0.5, epsilon = 1e-15);
         for &x in &[0.75, 2.25] {
-            approx::assert_abs_diff_eq!(trapezoid(x - 1e-9, t, a, d), trapezoid(x + 1e-9, t, a, d), epsilon = 1e-8);
+            approx::assert_abs_diff_eq!(
+                trapezoid(x - 1e-9, t, a, d),
+                trapezoid(x + 1e-9, t, a, d),
+                epsilon = 1e-8
+            );
         }
     }
 

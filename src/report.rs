@@ -84,7 +84,9 @@ impl Summary {
                 worst
             })
         });
-        let fold_min = |it: &mut dyn Iterator<Item = f64>| it.fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))));
+        let fold_min = |it: &mut dyn Iterator<Item = f64>| {
+            it.fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))))
+        };
         Summary {
             scenario: scenario.into(),
             variant: variant.into(),
@@ -96,14 +98,20 @@ impl Summary {
             statuses,
             ee_error_max: solved.iter().map(|s| s.error.position).fold(0.0, f64::max),
             ee_orientation_error_max: solved.iter().map(|s| s.error.orientation).fold(0.0, f64::max),
-            ee_error_max_converged: solved.iter().filter(converged).map(|s| s.error.position).fold(0.0, f64::max),
+            ee_error_max_converged: solved
+                .iter()
+                .filter(converged)
+                .map(|s| s.error.position)
+                .fold(0.0, f64::max),
             converged_all: reports.iter().all(|r| r.status == Status::Converged),
             time_per_sample_median_us: median,
             repeatability_rad,
             clearance_min: fold_min(&mut traj.samples.iter().filter_map(|s| s.observation.clearance)),
             clearance_initial: traj.samples.first().and_then(|s| s.observation.clearance),
-            promise_gap_max: fold_min(&mut traj.samples.iter().filter_map(|s| s.observation.promise_gap.map(|g| -g)))
-                .map(|g| -g),
+            promise_gap_max: fold_min(
+                &mut traj.samples.iter().filter_map(|s| s.observation.promise_gap.map(|g| -g)),
+            )
+            .map(|g| -g),
             violated_samples: solved.iter().filter(|s| s.violated > 0).count(),
             fallbacks: reports.iter().map(|r| r.fallbacks).sum(),
         }

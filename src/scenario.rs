@@ -55,9 +55,10 @@ pub struct ScenarioFile {
 impl ScenarioFile {
     /// Parses scenario text; `dir` resolves relative URDF paths.
     pub fn parse(text: &str, fallback_name: &str, dir: Option<&FsPath>) -> Result<Self> {
-        let mut base: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| Error::Scenario { scenario: fallback_name.into(), message: e.to_string() })?;
+        let mut base: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Scenario {
+            scenario: fallback_name.into(),
+            message: e.to_string(),
+        })?;
         let name = match base.get("name") {
             Some(toml::Value::String(s)) => s.clone(),
             Some(v) => {
@@ -117,9 +118,9 @@ impl ScenarioFile {
             Some(v) => format!("{}/{v}", self.name),
             None => self.name.clone(),
         };
-        let spec: Spec = toml::Value::Table(doc)
-            .try_into()
-            .map_err(|e: toml::de::Error| Error::Scenario { scenario: label.clone(), message: e.to_string() })?;
+        let spec: Spec = toml::Value::Table(doc).try_into().map_err(|e: toml::de::Error| {
+            Error::Scenario { scenario: label.clone(), message: e.to_string() }
+        })?;
         Ok(Scenario {
             name: self.name.clone(),
             variant: variant.map(str::to_string),
@@ -394,11 +395,15 @@ impl Scenario {
         let locked: Vec<(String, f64)> = r.locked.iter().map(|(k, v)| (k.clone(), *v)).collect();
         let chain = match (&r.builtin, &r.urdf) {
             (Some(_), Some(_)) => return Err(self.err("robot: give either `builtin` or `urdf`, not both")),
-            (None, None) => return Err(self.err("robot: give `builtin` (planar_4r, planar_<n>r, arm7) or `urdf`")),
+            (None, None) => {
+                return Err(self.err("robot: give `builtin` (planar_4r, planar_<n>r, arm7) or `urdf`"));
+            }
             (Some(name), None) => match &r.lengths {
                 Some(lengths) => {
                     if !name.starts_with("planar") {
-                        return Err(self.err(format!("robot.lengths applies to planar built-ins, not '{name}'")));
+                        return Err(
+                            self.err(format!("robot.lengths applies to planar built-ins, not '{name}'"))
+                        );
                     }
                     Chain::planar(lengths, r.link_radius.unwrap_or(0.05))?
                 }
@@ -455,7 +460,9 @@ impl Scenario {
                 u: u.unwrap_or([1.0, 0.0, 0.0]),
                 v: v.unwrap_or([0.0, 1.0, 0.0]),
             },
-            PathSpec::Fixed { point: p, duration } => Path::Fixed { point: point("point", p)?, duration: *duration },
+            PathSpec::Fixed { point: p, duration } => {
+                Path::Fixed { point: point("point", p)?, duration: *duration }
+            }
             PathSpec::Samples { points } => {
                 Path::Samples { points: points.iter().map(|p| point("points", p)).collect::<Result<_>>()? }
             }
@@ -465,7 +472,9 @@ impl Scenario {
         let per_joint = |field: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>> {
             let v = v.clone().unwrap_or_else(|| ones.clone());
             if v.len() != n {
-                return Err(self.err(format!("objective.{field} has {} values; the robot has {n} joints", v.len())));
+                return Err(
+                    self.err(format!("objective.{field} has {} values; the robot has {n} joints", v.len()))
+                );
             }
             Ok(v)
         };
@@ -479,13 +488,13 @@ impl Scenario {
                     let rest = per_joint("rest", &rest.clone().or_else(|| Some(s.q0.clone())))?;
                     objective.push(*weight, Box::new(Posture::new(per_joint("weights", weights)?, rest)?))?
                 }
-                TermSpec::JointLimits { weight, weights } => {
-                    objective.push(*weight, Box::new(JointLimits::new(&chain, per_joint("weights", weights)?)?))?
-                }
+                TermSpec::JointLimits { weight, weights } => objective
+                    .push(*weight, Box::new(JointLimits::new(&chain, per_joint("weights", weights)?)?))?,
             }
         }
-        let scene = crate::scene::Scene::build(&s.obstacles, &chain, s.robot.link_radius, s.task.kind, s.avoid)
-            .map_err(|e| self.err(e.to_string()))?;
+        let scene =
+            crate::scene::Scene::build(&s.obstacles, &chain, s.robot.link_radius, s.task.kind, s.avoid)
+                .map_err(|e| self.err(e.to_string()))?;
         for term in scene.constraint_terms() {
             objective.push(term.0, term.1)?;
         }

@@ -99,7 +99,9 @@ impl ExactSpec {
             ExactSpec::Cylinder { radius, half_height } => {
                 TrueShape::Cylinder { radius: *radius, half_height: *half_height }
             }
-            ExactSpec::Cone { radius, half_height } => TrueShape::Cone { radius: *radius, half_height: *half_height },
+            ExactSpec::Cone { radius, half_height } => {
+                TrueShape::Cone { radius: *radius, half_height: *half_height }
+            }
             ExactSpec::Polyhedron { points } => TrueShape::ConvexPolyhedron { points: points.clone() },
         }
     }
@@ -172,7 +174,8 @@ impl Scene {
         avoid: bool,
     ) -> Result<Self> {
         let n = chain.dof();
-        let radii: Vec<f64> = (0..n).map(|k| chain.link_radius(k).or(default_radius).unwrap_or(0.0)).collect();
+        let radii: Vec<f64> =
+            (0..n).map(|k| chain.link_radius(k).or(default_radius).unwrap_or(0.0)).collect();
         if let Some(r) = default_radius {
             if !(r >= 0.0 && r.is_finite()) {
                 return Err(Error::parameter("robot.link_radius", r, "a finite radius >= 0 [m]"));
@@ -181,16 +184,15 @@ impl Scene {
         let mut obstacles = Vec::with_capacity(specs.len());
         for (i, s) in specs.iter().enumerate() {
             let name = s.name.clone().unwrap_or_else(|| format!("obstacle{}", i + 1));
-            s.shape.validate().map_err(|e| Error::parameter(format!("obstacles[{i}] ({name}).shape"), e, "valid"))?;
+            s.shape
+                .validate()
+                .map_err(|e| Error::parameter(format!("obstacles[{i}] ({name}).shape"), e, "valid"))?;
             if task == Task::Planar && !s.shape.is_planar() {
                 // A 3-D surface also works in the plane z = 0; nothing to reject.
             }
             let motion: Arc<dyn Motion> = match (&s.motion, &s.pose) {
                 (Some(m), _) => Arc::from(m.build()?),
-                (None, Some(p)) => {
-                    p.check("pose")?;
-                    Arc::new(Static(p.pose()))
-                }
+                (None, Some(p)) => Arc::from(MotionSpec::Static { pose: *p }.build()?),
                 (None, None) => Arc::new(Static(Pose::identity())),
             };
             let exact = match &s.exact {
@@ -204,15 +206,21 @@ impl Scene {
             for (j, c) in s.constraints.iter().enumerate() {
                 let all: Vec<usize> = (0..n).collect();
                 let kind = match c.kind {
-                    ConstraintKindSpec::Points => ConstraintKind::Points(c.points.clone().ok_or_else(|| {
-                        Error::parameter(
-                            format!("obstacles[{i}].constraints[{j}].points"),
-                            "missing",
-                            "a list of [link, fraction] pairs",
-                        )
-                    })?),
-                    ConstraintKindSpec::ClosestPoint => ConstraintKind::ClosestPoint(c.links.clone().unwrap_or(all)),
-                    ConstraintKindSpec::Euclidean => ConstraintKind::Euclidean(c.links.clone().unwrap_or(all)),
+                    ConstraintKindSpec::Points => {
+                        ConstraintKind::Points(c.points.clone().ok_or_else(|| {
+                            Error::parameter(
+                                format!("obstacles[{i}].constraints[{j}].points"),
+                                "missing",
+                                "a list of [link, fraction] pairs",
+                            )
+                        })?)
+                    }
+                    ConstraintKindSpec::ClosestPoint => {
+                        ConstraintKind::ClosestPoint(c.links.clone().unwrap_or(all))
+                    }
+                    ConstraintKindSpec::Euclidean => {
+                        ConstraintKind::Euclidean(c.links.clone().unwrap_or(all))
+                    }
                 };
                 if !c.weight.is_finite() {
                     return Err(Error::parameter(

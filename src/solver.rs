@@ -196,11 +196,18 @@ impl Solver {
 
     /// Solves one path sample in place: `q` enters as the warm start and leaves as the solution (or the
     /// last regular iterate, see [`Status`]). Calls the objective's `begin_sample` first.
-    pub fn solve(&mut self, problem: &mut Problem, target: &Target, sample: &SampleInfo<'_>, q: &mut [f64]) -> Report {
+    pub fn solve(
+        &mut self,
+        problem: &mut Problem,
+        target: &Target,
+        sample: &SampleInfo<'_>,
+        q: &mut [f64],
+    ) -> Report {
         problem.objective.begin_sample(sample);
         let st = self.settings;
         let m = problem.task.dim();
-        let mut report = Report { iterations: 0, residual: f64::NAN, status: Status::NonFinite, fallbacks: 0 };
+        let mut report =
+            Report { iterations: 0, residual: f64::NAN, status: Status::NonFinite, fallbacks: 0 };
         if !target.is_finite() || q.iter().any(|v| !v.is_finite()) {
             return report;
         }

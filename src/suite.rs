@@ -58,7 +58,8 @@ pub struct RunOutput {
 /// draws its figures.
 pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     let built = scenario.build()?;
-    let mut tracker = Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?;
+    let mut tracker =
+        Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?;
     if let Some(m) = built.scene.monitor()? {
         tracker = tracker.with_monitor(Box::new(m));
     }

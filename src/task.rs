@@ -96,7 +96,8 @@ impl Task {
         self.residual(target, tip, &mut r);
         let m = self.dim().min(3);
         let position = r[..m].iter().map(|v| v * v).sum::<f64>().sqrt();
-        let orientation = if self == Task::Pose { r[3..6].iter().map(|v| v * v).sum::<f64>().sqrt() } else { 0.0 };
+        let orientation =
+            if self == Task::Pose { r[3..6].iter().map(|v| v * v).sum::<f64>().sqrt() } else { 0.0 };
         TaskError { position, orientation }
     }
 }

@@ -58,7 +58,8 @@ fn planar_4r_extended_jacobian_matches_finite_differences() {
         let q = common::uniform(&mut rng, 4, -2.5, 2.5);
         let q_prev = common::uniform(&mut rng, 4, -2.5, 2.5);
         let rest = common::uniform(&mut rng, 4, -1.0, 1.0);
-        let problem = Problem { objective: objective(&chain, &rest), chain: chain.clone(), task: Task::Planar };
+        let problem =
+            Problem { objective: objective(&chain, &rest), chain: chain.clone(), task: Task::Planar };
         let target = Target::at([0.3, 0.2, 0.0]);
         worst = worst.max(je_vs_fd(&problem, &target, &q_prev, &q));
     }
@@ -79,7 +80,8 @@ fn spatial_7_joint_extended_jacobian_matches_finite_differences() {
             // A target near the current pose, so the orientation error stays well below π.
             let tip = elude::kinematics::tip_pose(&chain, &q).unwrap();
             let rot = elude::scalar::mat_mul(&tip.r, &elude::scalar::axis_angle(&[0.6, 0.0, 0.8], 0.4));
-            let target = Target { position: [tip.p[0] + 0.05, tip.p[1] - 0.02, tip.p[2] + 0.01], rotation: rot };
+            let target =
+                Target { position: [tip.p[0] + 0.05, tip.p[1] - 0.02, tip.p[2] + 0.01], rotation: rot };
             worst = worst.max(je_vs_fd(&problem, &target, &q_prev, &q));
         }
         assert!(worst < 1e-6, "{task:?}: worst relative error {worst:e}");

@@ -76,7 +76,9 @@ fn the_printed_appendix_b_slip_is_visible_with_unequal_links() {
     let j = position_jacobian(&chain, &q);
     let mut printed = appendix_b(&l, &q);
     // As printed: −l₁l₂ s₂ − l₂l₃ s₂₃ − l₁l₄ s₂₃₄.
-    printed[(2, 0)] = -l[0] * l[1] * q[1].sin() - l[1] * l[2] * (q[1] + q[2]).sin() - l[0] * l[3] * (q[1] + q[2] + q[3]).sin();
+    printed[(2, 0)] = -l[0] * l[1] * q[1].sin()
+        - l[1] * l[2] * (q[1] + q[2]).sin()
+        - l[0] * l[3] * (q[1] + q[2] + q[3]).sin();
     assert!((&j * &printed).amax() > 1e-3);
 }
 
@@ -91,7 +93,8 @@ fn projected_basis_annihilates_the_jacobian_of_a_spatial_chain() {
         assert_eq!((rank, n0.ncols()), (6, 1));
         assert!((&j * &n0).amax() < 1e-12);
         // Carry N₀ to a nearby configuration through the smooth projector.
-        let q2: Vec<f64> = q.iter().zip(common::uniform(&mut rng, 7, -0.01, 0.01)).map(|(a, b)| a + b).collect();
+        let q2: Vec<f64> =
+            q.iter().zip(common::uniform(&mut rng, 7, -0.01, 0.01)).map(|(a, b)| a + b).collect();
         let j2 = jacobian(&chain, &q2).unwrap();
         let mut v: Vec<f64> = n0.column(0).iter().copied().collect();
         project(j2.as_slice(), 6, &mut v).unwrap();

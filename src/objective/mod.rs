@@ -168,7 +168,11 @@ impl Objective {
     /// Adds a boxed term.
     pub fn push(&mut self, weight: f64, term: Box<dyn DynTerm>) -> crate::Result<()> {
         if !weight.is_finite() {
-            return Err(crate::Error::parameter(format!("weight of '{}'", term.name()), weight, "a finite number"));
+            return Err(crate::Error::parameter(
+                format!("weight of '{}'", term.name()),
+                weight,
+                "a finite number",
+            ));
         }
         self.terms.push(WeightedTerm { weight, term });
         Ok(())
