@@ -134,8 +134,15 @@ impl Tree {
 
     fn parse(text: &str, source: &str) -> Result<Tree> {
         let err = |element: &str, message: String| urdf_error(source, element, message);
-        let robot = urdf_rs::read_from_string(text)
-            .map_err(|e| err("document", format!("not a readable URDF <robot> document: {e}")))?;
+        let robot = urdf_rs::read_from_string(text).map_err(|e| {
+            err(
+                "document",
+                format!(
+                    "not a readable URDF <robot> document (malformed XML, a missing required element or \
+                     attribute, or a value that is not a number): {e}"
+                ),
+            )
+        })?;
         if robot.links.is_empty() {
             return Err(err("robot", "the robot has no <link> element".into()));
         }
@@ -442,9 +449,7 @@ impl Tree {
             | urdf_rs::Geometry::Sphere { radius } => Some(radius),
             _ => None,
         });
-        if let Some(r) = collision_radius
-            && !(r.is_finite() && r >= 0.0)
-        {
+        if let Some(r) = collision_radius.filter(|r| !(r.is_finite() && *r >= 0.0)) {
             return Err(self.err(element, format!("<collision> radius {r} must be finite and >= 0")));
         }
         Ok(Link { name: l.name.clone(), inertial, collision_radius })
