@@ -25,17 +25,17 @@ pub const PLANAR_MIN: usize = 4;
 /// Largest `n` of the built-in `planar_<n>r` robots.
 pub const PLANAR_MAX: usize = 32;
 
-/// Total length [m] of the built-in `planar_<n>r` robots.
+/// Total length (m) of the built-in `planar_<n>r` robots.
 pub const PLANAR_TOTAL_LENGTH: f64 = 2.0;
 
-/// Collision radius [m] of the links of the built-in planar robots.
+/// Collision radius (m) of the links of the built-in planar robots.
 pub const PLANAR_RADIUS: f64 = 0.05;
 
 /// The names [`builtin`] accepts, for messages.
 pub const BUILTIN_NAMES: &str = "planar_4r, arm7, planar_<n>r (n = 4..32)";
 
-/// URDF text of a planar arm of `n` revolute joints about z, every link `length` [m] along x,
-/// collision cylinders of `radius` [m] and uniform-rod mass properties (2 kg per metre, centre of
+/// URDF text of a planar arm of `n` revolute joints about z, every link `length` (m) along x,
+/// collision cylinders of `radius` (m) and uniform-rod mass properties (2 kg per metre, centre of
 /// mass at mid-link, `Iyy = Izz = m l²/12`, `Ixx = m r²/2`).
 ///
 /// Links are named `base`, `link1`…`link<n>`, `tip`, joints `joint1`…`joint<n>` and `tip_joint`, with

@@ -89,7 +89,7 @@ pub struct ChainReport {
 /// Forward kinematics of the tip at `q` as JSON, in the base (root link) frame:
 /// `{"position": [x, y, z], "rotation": [[..], [..], [..]], "jacobian": [[..]; 6]}`.
 ///
-/// `position` is the tip origin [m]; `rotation` has 3 rows and maps tip coordinates to root
+/// `position` is the tip origin (m); `rotation` has 3 rows and maps tip coordinates to root
 /// coordinates; `jacobian` has 6 rows `[vx, vy, vz, wx, wy, wz]` of `n` entries each (velocity of the
 /// tip origin and angular velocity, see [`jacobian`]).
 pub fn fk_json(chain: &Chain, q: &[f64]) -> Result<serde_json::Value> {
