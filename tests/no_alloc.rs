@@ -1,6 +1,10 @@
 //! No heap allocation on the per-sample path: a counting global allocator watches
 //! `Tracker::step` on scenarios with obstacles (static and moving) after set-up.
 
+#![expect(
+    unsafe_code,
+    reason = "a global allocator that counts allocations must implement the unsafe GlobalAlloc trait"
+)]
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
