@@ -13,10 +13,11 @@
 //!   exact distance from the centre to the link segment and `d_p = r_b + r₀ + d_s`.
 //!
 //! Margins ([`MarginMode`]):
-//! * `paper` (eq. 37): `h = −S(X) + d_s²`. `S` is dimensionless, so `d_s²` [m²] is not a distance
-//!   margin: for a circle of radius r₀ it keeps `|X − c| ≥ √(r₀² + d_s²)` (eq. 57), for a superquadric
-//!   it only shifts the level set (about 1 mm for the paper's rectangle). It guarantees nothing in
-//!   metres.
+//! * `paper` (eq. 37): `h = −S(X) + d_s²`. For circles and spheres elude uses the paper's own surface
+//!   function `S = |X − c|² − r₀²` [m²] (eq. 56, i.e. r₀² times the normalised form), so the margin
+//!   keeps `|X − c| ≥ √(r₀² + d_s²)` exactly as eq. 57; for the other (dimensionless) superquadrics
+//!   `d_s²` [m²] only shifts the level set (about 1 mm for the paper's rectangle). It guarantees
+//!   nothing in metres.
 //! * `inflate`: the semi-axes grow by `d_s` and `h = −S_inflated(X)`. For a circle or sphere this is the
 //!   exact offset surface (points outside keep a distance ≥ d_s); for other shapes it is close to, but
 //!   not exactly, the offset surface, and a superquadric of exponent > 2 is inscribed in its box, so
@@ -65,6 +66,10 @@ pub struct ObstacleConstraint {
     kind: ConstraintKind,
     shape: Superquadric,
     shift: f64,
+    /// Factor on `S`: r₀² for circles and spheres in the paper margin (eq. 56), 1 otherwise.
+    s_scale: f64,
+    /// The exact clearance [m] of the link capsules that the satisfied constraints claim to keep.
+    promise: f64,
     penalty: Penalty,
     motion: Arc<dyn Motion>,
     pose: Pose,
@@ -106,6 +111,10 @@ impl ObstacleConstraint {
         let (shape_used, shift) = match mode {
             MarginMode::Paper => (shape, margin * margin),
             MarginMode::Inflate => (shape.inflated(margin)?, 0.0),
+        };
+        let s_scale = match (mode, shape) {
+            (MarginMode::Paper, Superquadric::Circle { r } | Superquadric::Sphere { r }) => r * r,
+            _ => 1.0,
         };
         let mut dp2 = vec![];
         let mut quadric = None;
@@ -150,12 +159,33 @@ impl ObstacleConstraint {
                 dp2 = links.iter().map(|&k| (radii[k] + r0 + margin).powi(2)).collect();
             }
         }
+        // The skeleton constructions keep the link axis d_s away (the paper folds r_b into d_s): the
+        // capsules then keep d_s − r_b; the Euclidean construction adds r_b explicitly.
+        let links: Vec<usize> = match &kind {
+            ConstraintKind::Points(p) => p.iter().map(|&(k, _)| k).collect(),
+            ConstraintKind::ClosestPoint(l) | ConstraintKind::Euclidean(l) => l.clone(),
+        };
+        let r_max = links.iter().map(|&k| radii[k]).fold(0.0, f64::max);
+        // In the paper margin a circle or sphere keeps |X − c| ≥ √(r₀² + d_s²) (eq. 57): that is its
+        // metric promise; elsewhere the promise is the margin the user asked for.
+        let skeleton = match (mode, shape) {
+            (MarginMode::Paper, Superquadric::Circle { r } | Superquadric::Sphere { r }) => {
+                (r * r + margin * margin).sqrt() - r
+            }
+            _ => margin,
+        };
+        let promise = match kind {
+            ConstraintKind::Euclidean(_) => margin,
+            _ => skeleton - r_max,
+        };
         let pose = motion.pose(0.0);
         let mut s = ObstacleConstraint {
             name,
             kind,
             shape: shape_used,
             shift,
+            s_scale,
+            promise,
             penalty,
             motion,
             pose,
@@ -165,11 +195,6 @@ impl ObstacleConstraint {
         };
         s.set_time(0.0);
         Ok(s)
-    }
-
-    fn set_time(&mut self, t: f64) {
-        self.pose = self.motion.pose(t);
-        self.base_quadric = self.quadric.map(|q| q.transformed(&self.pose.rotation, &self.pose.translation));
     }
 
     /// The number of scalar constraints `hᵢ`.
@@ -190,6 +215,28 @@ impl ObstacleConstraint {
         &self.pose
     }
 
+    /// The exact capsule clearance [m] this constraint set claims to keep when all its constraints
+    /// hold: `d_s` for the Euclidean construction, `d_s − r_b` (largest radius of its links) for the
+    /// skeleton constructions — with `√(r₀² + d_s²) − r₀` in place of `d_s` for circles and spheres in
+    /// the paper margin (eq. 57) — whatever the margin mode (the accuracy study measures how far each
+    /// mode delivers it).
+    pub fn promised_clearance(&self) -> f64 {
+        self.promise
+    }
+
+    /// Moves the obstacle to its pose at time `t` [s].
+    pub fn set_time(&mut self, t: f64) {
+        self.pose = self.motion.pose(t);
+        self.base_quadric = self.quadric.map(|q| q.transformed(&self.pose.rotation, &self.pose.translation));
+    }
+
+    /// Whether every constraint holds (`h ≤ 0`) at `frames`.
+    pub fn satisfied(&self, ctx: &TermContext<'_, f64>) -> bool {
+        let mut ok = true;
+        self.for_each_h(ctx, |_, h| ok &= h <= 0.0);
+        ok
+    }
+
     /// The penalty.
     pub fn penalty(&self) -> Penalty {
         self.penalty
@@ -203,14 +250,14 @@ impl ObstacleConstraint {
                 for (i, &(k, l)) in points.iter().enumerate() {
                     let x = link_point(ctx.frames, k, l);
                     let s = self.shape.surface(&self.pose.to_local(&x));
-                    f(i, c::<T>(self.shift) - s);
+                    f(i, c::<T>(self.shift) - s * self.s_scale);
                 }
             }
             ConstraintKind::ClosestPoint(links) => {
                 if let Some(q) = &self.base_quadric {
                     for (i, &k) in links.iter().enumerate() {
                         let (_, v) = q.closest_on_segment(&ctx.frames[k].p, &ctx.frames[k + 1].p);
-                        f(i, c::<T>(self.shift) - v);
+                        f(i, c::<T>(self.shift) - v * self.s_scale);
                     }
                 }
             }

@@ -60,6 +60,14 @@ pub enum Error {
         /// The valid names, comma separated.
         valid: String,
     },
+    /// An error with the place it happened (`obstacles[0] (circle).shape`).
+    #[error("{context}: {source}")]
+    Context {
+        /// Where.
+        context: String,
+        /// What.
+        source: Box<Error>,
+    },
     /// A file could not be read.
     #[error("{path}: {source}")]
     Io {
@@ -68,6 +76,13 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+}
+
+impl Error {
+    /// Wraps the error with the place it happened.
+    pub fn within(self, context: impl Into<String>) -> Self {
+        Error::Context { context: context.into(), source: Box::new(self) }
+    }
 }
 
 /// Shorthand for `Result<T, elude::Error>`.

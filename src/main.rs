@@ -125,7 +125,11 @@ fn run_suite(out: &Path, only: &[String]) -> Result<()> {
         }
     }
     print_table(&rows);
-    println!("\noutputs under {}/<scenario>/<variant>/", out.display());
+    println!(
+        "\nclear_min: smallest exact clearance [m] (negative: collision); gap_max: largest shortfall [m] of the\n\
+         exact clearance below what the satisfied constraints promise (positive: the pseudo-distance over-promised)"
+    );
+    println!("outputs under {}/<scenario>/<variant>/", out.display());
     Ok(())
 }
 
@@ -179,7 +183,7 @@ fn opt(v: Option<f64>, prec: usize) -> String {
 
 fn print_table(rows: &[Summary]) {
     println!(
-        "{:<32} {:<15} {:>7} {:>6} {:>7} {:>6} {:>11} {:>11} {:>9} {:>11}",
+        "{:<32} {:<15} {:>7} {:>6} {:>7} {:>6} {:>11} {:>10} {:>10} {:>9} {:>11}",
         "scenario",
         "variant",
         "samples",
@@ -188,12 +192,13 @@ fn print_table(rows: &[Summary]) {
         "N_max",
         "ee_err_max",
         "clear_min",
+        "gap_max",
         "us/sample",
         "repeat_rad"
     );
     for s in rows {
         println!(
-            "{:<32} {:<15} {:>7} {:>6} {:>7.3} {:>6} {:>11.3e} {:>11} {:>9.2} {:>11}",
+            "{:<32} {:<15} {:>7} {:>6} {:>7.3} {:>6} {:>11.3e} {:>10} {:>10} {:>9.2} {:>11}",
             s.scenario,
             s.variant,
             s.samples,
@@ -202,6 +207,7 @@ fn print_table(rows: &[Summary]) {
             s.nmax_hits,
             s.ee_error_max,
             opt(s.clearance_min, 4),
+            opt(s.promise_gap_max, 4),
             s.time_per_sample_median_us,
             s.repeatability_rad.map_or("-".into(), |r| format!("{r:.2e}")),
         );

@@ -492,9 +492,8 @@ impl Scenario {
                     .push(*weight, Box::new(JointLimits::new(&chain, per_joint("weights", weights)?)?))?,
             }
         }
-        let scene =
-            crate::scene::Scene::build(&s.obstacles, &chain, s.robot.link_radius, s.task.kind, s.avoid)
-                .map_err(|e| self.err(e.to_string()))?;
+        let scene = crate::scene::Scene::build(&s.obstacles, &chain, s.robot.link_radius, s.avoid)
+            .map_err(|e| self.err(e.to_string()))?;
         for term in scene.constraint_terms() {
             objective.push(term.0, term.1)?;
         }

@@ -18,7 +18,6 @@ use crate::objective::DynTerm;
 use crate::obstacle::motion::{Motion, MotionSpec, Pose, PoseParams, Static};
 use crate::obstacle::superquadric::Superquadric;
 use crate::penalty::Penalty;
-use crate::task::Task;
 use crate::tracker::{Monitor, Observation};
 
 /// An obstacle as a scenario file states it.
@@ -170,7 +169,6 @@ impl Scene {
         specs: &[ObstacleSpec],
         chain: &Chain,
         default_radius: Option<f64>,
-        task: Task,
         avoid: bool,
     ) -> Result<Self> {
         let n = chain.dof();
@@ -184,15 +182,13 @@ impl Scene {
         let mut obstacles = Vec::with_capacity(specs.len());
         for (i, s) in specs.iter().enumerate() {
             let name = s.name.clone().unwrap_or_else(|| format!("obstacle{}", i + 1));
-            s.shape
-                .validate()
-                .map_err(|e| Error::parameter(format!("obstacles[{i}] ({name}).shape"), e, "valid"))?;
-            if task == Task::Planar && !s.shape.is_planar() {
-                // A 3-D surface also works in the plane z = 0; nothing to reject.
-            }
+            let at = |what: &str| format!("obstacles[{i}] ({name}).{what}");
+            s.shape.validate().map_err(|e| e.within(at("shape")))?;
             let motion: Arc<dyn Motion> = match (&s.motion, &s.pose) {
-                (Some(m), _) => Arc::from(m.build()?),
-                (None, Some(p)) => Arc::from(MotionSpec::Static { pose: *p }.build()?),
+                (Some(m), _) => Arc::from(m.build().map_err(|e| e.within(at("motion")))?),
+                (None, Some(p)) => {
+                    Arc::from(MotionSpec::Static { pose: *p }.build().map_err(|e| e.within(at("pose")))?)
+                }
                 (None, None) => Arc::new(Static(Pose::identity())),
             };
             let exact = match &s.exact {
@@ -200,7 +196,7 @@ impl Scene {
                 None => default_exact(&s.shape),
             };
             if let Some(e) = &exact {
-                e.validate()?;
+                e.validate().map_err(|e| e.within(at("exact")))?;
             }
             let mut constraints = vec![];
             for (j, c) in s.constraints.iter().enumerate() {
@@ -238,7 +234,8 @@ impl Scene {
                     c.penalty,
                     motion.clone(),
                     &radii,
-                )?;
+                )
+                .map_err(|e| e.within(at(&format!("constraints[{j}]"))))?;
                 constraints.push((c.weight, term));
             }
             obstacles.push(SceneObstacle { name, shape: s.shape, exact, motion, constraints });
@@ -272,19 +269,32 @@ impl Scene {
             .collect()
     }
 
-    /// A monitor measuring the exact clearance at every sample, if any obstacle has a true shape.
-    pub fn monitor(&self) -> Result<Option<ClearanceMonitor>> {
-        let mut shapes = vec![];
+    /// A monitor measuring the exact clearance at every sample, and the promise gap of the
+    /// constraints, if any obstacle has a true shape.
+    pub fn monitor(&self, chain: &Chain) -> Result<Option<ClearanceMonitor>> {
+        let mut obstacles = vec![];
         for o in &self.obstacles {
             if let Some(e) = &o.exact {
-                shapes.push((ExactShape::new(e)?, o.motion.clone()));
+                let constraints = o.constraints.iter().map(|(_, c)| c.clone()).collect();
+                obstacles.push(Monitored {
+                    shape: ExactShape::new(e)?,
+                    motion: o.motion.clone(),
+                    constraints,
+                });
             }
         }
-        if shapes.is_empty() {
+        if obstacles.is_empty() {
             return Ok(None);
         }
-        Ok(Some(ClearanceMonitor { shapes, radii: self.radii.clone() }))
+        Ok(Some(ClearanceMonitor { obstacles, radii: self.radii.clone(), chain: chain.clone() }))
     }
+}
+
+#[derive(Debug)]
+struct Monitored {
+    shape: ExactShape,
+    motion: Arc<dyn Motion>,
+    constraints: Vec<ObstacleConstraint>,
 }
 
 fn default_exact(shape: &Superquadric) -> Option<TrueShape> {
@@ -298,34 +308,60 @@ fn default_exact(shape: &Superquadric) -> Option<TrueShape> {
     }
 }
 
-/// Measures the exact clearance between the link capsules and the true obstacle shapes.
+/// Measures the exact clearance between the link capsules and the true obstacle shapes, and how far
+/// it falls short of what the satisfied constraints promise.
 #[derive(Debug)]
 pub struct ClearanceMonitor {
-    shapes: Vec<(ExactShape, Arc<dyn Motion>)>,
+    obstacles: Vec<Monitored>,
     radii: Vec<f64>,
+    chain: Chain,
 }
 
 impl ClearanceMonitor {
-    /// The clearance [m] at time `t` for the arm with `frames`, and the index of the closest link.
-    pub fn clearance(&self, t: f64, frames: &[Frame<f64>]) -> (f64, usize) {
+    /// The clearance [m] at time `t` of the arm with `frames` to obstacle `o`, and the closest link.
+    fn obstacle_clearance(&self, o: &Monitored, t: f64, frames: &[Frame<f64>]) -> (f64, usize) {
+        let pose = o.motion.pose(t);
+        let placement = Placement { rotation: pose.rotation, translation: pose.translation };
         let mut best = (f64::INFINITY, 0);
-        for (shape, motion) in &self.shapes {
-            let pose = motion.pose(t);
-            let placement = Placement { rotation: pose.rotation, translation: pose.translation };
-            for k in 0..self.radii.len() {
-                let cap = Capsule { a: frames[k].p, b: frames[k + 1].p, radius: self.radii[k] };
-                let d = shape.signed_distance(&placement, &cap);
-                if d < best.0 {
-                    best = (d, k);
-                }
+        for k in 0..self.radii.len() {
+            let cap = Capsule { a: frames[k].p, b: frames[k + 1].p, radius: self.radii[k] };
+            let d = o.shape.signed_distance(&placement, &cap);
+            if d < best.0 {
+                best = (d, k);
             }
         }
         best
     }
+
+    /// The clearance [m] at time `t` for the arm with `frames` (minimum over obstacles), and the
+    /// index of the closest link.
+    pub fn clearance(&self, t: f64, frames: &[Frame<f64>]) -> (f64, usize) {
+        self.obstacles
+            .iter()
+            .map(|o| self.obstacle_clearance(o, t, frames))
+            .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
+    }
 }
 
 impl Monitor for ClearanceMonitor {
-    fn observe(&mut self, t: f64, frames: &[Frame<f64>]) -> Observation {
-        Observation { clearance: Some(self.clearance(t, frames).0), promise_gap: None }
+    fn observe(&mut self, t: f64, q: &[f64], frames: &[Frame<f64>]) -> Observation {
+        let mut clearance: Option<f64> = None;
+        let mut gap: Option<f64> = None;
+        let sample = crate::objective::SampleInfo { k: 0, t, q_prev: q };
+        for o in 0..self.obstacles.len() {
+            let (c, _) = self.obstacle_clearance(&self.obstacles[o], t, frames);
+            clearance = Some(clearance.map_or(c, |m| m.min(c)));
+            for con in &mut self.obstacles[o].constraints {
+                crate::objective::Term::begin_sample(con, &sample);
+            }
+            let ctx = crate::objective::TermContext { q, frames, q_prev: q, t, chain: &self.chain };
+            for con in &self.obstacles[o].constraints {
+                if con.satisfied(&ctx) {
+                    let g = con.promised_clearance() - c;
+                    gap = Some(gap.map_or(g, |m| m.max(g)));
+                }
+            }
+        }
+        Observation { clearance, promise_gap: gap }
     }
 }

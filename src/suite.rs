@@ -58,9 +58,10 @@ pub struct RunOutput {
 /// draws its figures.
 pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     let built = scenario.build()?;
+    let monitor = built.scene.monitor(&built.problem.chain)?;
     let mut tracker =
         Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?;
-    if let Some(m) = built.scene.monitor()? {
+    if let Some(m) = monitor {
         tracker = tracker.with_monitor(Box::new(m));
     }
     let chain = tracker.problem().chain.clone();

@@ -22,7 +22,7 @@ pub trait Monitor: Send + std::fmt::Debug {
     /// The clearance [m] (negative: penetration) at time `t` for the arm whose frames are given, and the
     /// largest gap between what the constraints promised and what the exact distance delivered (`None`
     /// when not measured).
-    fn observe(&mut self, t: f64, frames: &[Frame<f64>]) -> Observation;
+    fn observe(&mut self, t: f64, q: &[f64], frames: &[Frame<f64>]) -> Observation;
 }
 
 /// What a [`Monitor`] measured at one sample.
@@ -169,7 +169,7 @@ impl Tracker {
 
     /// Attaches a monitor evaluated at every sample (including `k = 0`).
     pub fn with_monitor(mut self, mut monitor: Box<dyn Monitor>) -> Self {
-        let obs = monitor.observe(0.0, &self.frames);
+        let obs = monitor.observe(0.0, &self.q, &self.frames);
         self.traj.samples[0].observation = obs;
         self.monitor = Some(monitor);
         self
@@ -225,7 +225,7 @@ impl Tracker {
             chain: &self.problem.chain,
         });
         let observation = match self.monitor.as_mut() {
-            Some(m) => m.observe(t, &self.frames),
+            Some(m) => m.observe(t, &self.q, &self.frames),
             None => Observation::default(),
         };
         let rec = Sample { k, t, report: Some(report), error, observation, violated: check.violated, micros };

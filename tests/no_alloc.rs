@@ -37,7 +37,7 @@ static GLOBAL: Counting = Counting;
 fn allocations_per_run(name: &str, variant: &str) -> (usize, usize) {
     let file = elude::suite::builtin(name).unwrap();
     let built = file.resolve(Some(variant)).unwrap().build().unwrap();
-    let monitor = built.scene.monitor().unwrap();
+    let monitor = built.scene.monitor(&built.problem.chain).unwrap();
     let mut t = elude::tracker::Tracker::new(
         built.problem,
         built.settings,
