@@ -27,7 +27,13 @@ fn avoidance_keeps_clear_and_tracks_while_no_avoidance_collides() {
         assert_eq!(a.nmax_hits, 0, "{name}/avoid");
         assert!(a.converged_all, "{name}/avoid: {:?}", a.statuses);
         assert!(a.ee_error_max <= 1e-6, "{name}/avoid: ee_error_max {}", a.ee_error_max);
-        assert_eq!(a.violated_samples, 0, "{name}/avoid");
+        // The external penalty acts only once a constraint is violated (h > 0): violations are its
+        // mechanism. The barriers never let h reach 0.
+        if name != "s61_euclid_external" {
+            assert_eq!(a.violated_samples, 0, "{name}/avoid");
+        } else {
+            assert!(a.violated_samples > 0);
+        }
         let b = summary(name, "no_avoid");
         assert!(b.clearance_min.unwrap() < 0.0, "{name}/no_avoid does not collide: {:?}", b.clearance_min);
         let c = summary(name, "eps1e-3");
