@@ -224,6 +224,13 @@ impl ObstacleConstraint {
         self.promise
     }
 
+    /// The boundary `h = 0` of the constraint at a point, as a level set of a surface function in the
+    /// obstacle frame: `(S, level)` with the boundary `S(x) = level` (the inflated shape and 0, or the
+    /// shape and `d_s² / s` for the paper margin).
+    pub fn boundary(&self) -> (Superquadric, f64) {
+        (self.shape, self.shift / self.s_scale)
+    }
+
     /// Moves the obstacle to its pose at time `t` [s].
     pub fn set_time(&mut self, t: f64) {
         self.pose = self.motion.pose(t);

@@ -54,7 +54,7 @@ pub fn draw(
             let t = k as f64 * dt;
             let mut joints = vec![[0.0, 0.0]];
             joints.extend(frames.iter().map(|f| [f.p[a], f.p[b]]));
-            let obstacles = scene.obstacles().iter().map(|o| outline(o, t, a, b)).collect();
+            let obstacles = scene.obstacles().iter().flat_map(|o| outlines(o, t, a, b)).collect();
             arms.push(ArmFrame { t, joints, obstacles });
             k += every;
         }
@@ -124,31 +124,68 @@ pub fn draw(
     Ok(figures)
 }
 
-/// The outline of an obstacle's surface `S = 0` in the plane of base axes `(a, b)` through the
-/// obstacle centre at time `t`: along each ray from the centre, the root of `S` found by bisection
-/// (superquadrics are star-shaped about their centre).
-fn outline(o: &crate::scene::SceneObstacle, t: f64, a: usize, b: usize) -> Polyline {
+/// The outlines of an obstacle in the plane of base axes `(a, b)` through its centre at time `t`: its
+/// true shape (when known), then the boundary `h = 0` of each of its constraint sets (the surface
+/// the constrained points keep out of). Each is found along rays from the centre by bisection
+/// (the shapes are star-shaped about their centre).
+fn outlines(o: &crate::scene::SceneObstacle, t: f64, a: usize, b: usize) -> Vec<Polyline> {
     let pose = o.motion.pose(t);
+    let mut out = vec![];
+    if let Some(exact) = o.exact.as_ref().and_then(|e| crate::clearance::ExactShape::new(e).ok()) {
+        let placement =
+            crate::clearance::Placement { rotation: pose.rotation, translation: pose.translation };
+        out.push(ray_outline(&pose, a, b, |local, rho| {
+            let x = pose.to_base(&[local[0] * rho, local[1] * rho, local[2] * rho]);
+            exact.signed_distance(&placement, &crate::clearance::Capsule { a: x, b: x, radius: 0.0 }) > 0.0
+        }));
+    }
+    let mut seen: Vec<(crate::obstacle::superquadric::Superquadric, f64)> = vec![];
+    for (_, c) in o.constraints() {
+        let (shape, level) = c.boundary();
+        if seen.contains(&(shape, level)) {
+            continue;
+        }
+        seen.push((shape, level));
+        out.push(ray_outline(&pose, a, b, |local, rho| {
+            shape.value(&[local[0] * rho, local[1] * rho, local[2] * rho]) > level
+        }));
+    }
+    if out.is_empty() {
+        let shape = o.shape;
+        out.push(ray_outline(&pose, a, b, |local, rho| {
+            shape.value(&[local[0] * rho, local[1] * rho, local[2] * rho]) > 0.0
+        }));
+    }
+    out
+}
+
+/// A closed outline: along each ray `dir(θ)` in the base plane `(a, b)` from the obstacle centre, the
+/// radius where `outside(local direction, ρ)` turns true.
+fn ray_outline(
+    pose: &crate::obstacle::motion::Pose,
+    a: usize,
+    b: usize,
+    outside: impl Fn(&[f64; 3], f64) -> bool,
+) -> Polyline {
     let mut points = Vec::with_capacity(OUTLINE_POINTS);
     for i in 0..OUTLINE_POINTS {
         let th = i as f64 / (OUTLINE_POINTS - 1) as f64 * std::f64::consts::TAU;
         let mut dir = [0.0; 3];
         dir[a] = th.cos();
         dir[b] = th.sin();
-        // Ray in base axes, expressed in the obstacle frame: Rᵀ dir.
+        // The ray in base axes, expressed in the obstacle frame: Rᵀ dir.
         let r = &pose.rotation;
         let local: [f64; 3] = std::array::from_fn(|j| (0..3).map(|i| r[i][j] * dir[i]).sum());
-        let s = |rho: f64| o.shape.value(&[local[0] * rho, local[1] * rho, local[2] * rho]);
         let (mut lo, mut hi) = (0.0, 1e-3);
-        while s(hi) < 0.0 && hi < 1e3 {
+        while !outside(&local, hi) && hi < 1e3 {
             hi *= 2.0;
         }
-        for _ in 0..60 {
+        for _ in 0..50 {
             let mid = 0.5 * (lo + hi);
-            if s(mid) < 0.0 {
-                lo = mid;
-            } else {
+            if outside(&local, mid) {
                 hi = mid;
+            } else {
+                lo = mid;
             }
         }
         let rho = 0.5 * (lo + hi);

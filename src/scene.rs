@@ -154,6 +154,13 @@ pub struct SceneObstacle {
     constraints: Vec<(f64, ObstacleConstraint)>,
 }
 
+impl SceneObstacle {
+    /// The weighted constraint sets of this obstacle.
+    pub fn constraints(&self) -> &[(f64, ObstacleConstraint)] {
+        &self.constraints
+    }
+}
+
 /// The obstacles of a scenario.
 #[derive(Debug, Default)]
 pub struct Scene {
