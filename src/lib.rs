@@ -1,9 +1,4 @@
-//! # elude
-//!
-//! Real-time path tracking for redundant serial arms whose whole body avoids fixed and moving
-//! obstacles: the iterative inverse geometric model of Perdereau, Passi and Drouin (RAS 2002) with an
-//! extended Jacobian obtained by automatic differentiation, objective terms users write once over a
-//! generic scalar, and superquadric pseudo-distance constraints checked against exact distances.
+#![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
 pub mod avoidance;
