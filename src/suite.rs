@@ -1,5 +1,6 @@
 //! Running scenarios, and the built-in reference suite of the paper (embedded, so the main job needs
-//! no file): the nine scenarios of the paper notes on the planar 4R, each with its variants.
+//! no file): the nine scenarios of the paper notes on the planar 4R and three 3-D scenarios on `arm7`, each with
+//! its variants.
 
 use crate::error::{Error, Result};
 use crate::report::Summary;
@@ -17,6 +18,9 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("s63_cyclic_obstacle", include_str!("../scenarios/s63_cyclic_obstacle.toml")),
     ("s64_moving_fixed_ee", include_str!("../scenarios/s64_moving_fixed_ee.toml")),
     ("s64_moving_linear", include_str!("../scenarios/s64_moving_linear.toml")),
+    ("s3d_moving_sphere", include_str!("../scenarios/s3d_moving_sphere.toml")),
+    ("s3d_pose_circle_box", include_str!("../scenarios/s3d_pose_circle_box.toml")),
+    ("s3d_samples_multi", include_str!("../scenarios/s3d_samples_multi.toml")),
 ];
 
 /// A built-in scenario by name.

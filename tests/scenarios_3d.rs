@@ -1,0 +1,153 @@
+//! The 3-D scenarios of the built-in suite (arm7): with avoidance the arm keeps clear of every
+//! obstacle and tracks the path to 1e-6; without it, it collides; the inversion-free rule runs and its
+//! iteration counts are reported. J_e of a 6-D pose problem with active obstacle terms equals central
+//! finite differences of F.
+
+mod common;
+
+use elude::extended::{EvalContext, Extended, Problem, offset_task_vector};
+use elude::linalg::null_space;
+use elude::objective::SampleInfo;
+use elude::suite;
+use elude::task::Target;
+use nalgebra::DMatrix;
+
+const SCENARIOS: [&str; 3] = ["s3d_moving_sphere", "s3d_pose_circle_box", "s3d_samples_multi"];
+
+fn run(name: &str, variant: &str) -> suite::RunOutput {
+    let s = suite::builtin(name).unwrap().resolve(Some(variant)).unwrap();
+    suite::run(&s).unwrap()
+}
+
+#[test]
+fn avoidance_keeps_clear_and_tracks_to_1e6() {
+    for name in SCENARIOS {
+        let s = run(name, "avoid").summary;
+        eprintln!(
+            "{name}/avoid: clearance_min {:?}, iterations max {} mean {:.3}, ee_error_max {:.3e} m, orientation {:.3e} rad",
+            s.clearance_min, s.iterations_max, s.iterations_mean, s.ee_error_max, s.ee_orientation_error_max
+        );
+        assert!(s.clearance_min.unwrap() > 0.0, "{name}: {s:?}");
+        assert_eq!(s.nmax_hits, 0, "{name}: {s:?}");
+        assert!(s.converged_all, "{name}: {s:?}");
+        assert!(s.ee_error_max_converged <= 1e-6, "{name}: {s:?}");
+        assert!(s.ee_error_max <= 1e-6, "{name}: {s:?}");
+        assert!(s.ee_orientation_error_max <= 1e-6, "{name}: {s:?}");
+        assert_eq!(s.violated_samples, 0, "{name}: {s:?}");
+    }
+}
+
+#[test]
+fn without_avoidance_the_arm_collides() {
+    for name in SCENARIOS {
+        let s = run(name, "no_avoid").summary;
+        eprintln!("{name}/no_avoid: clearance_min {:?}", s.clearance_min);
+        assert!(s.clearance_min.unwrap() < 0.0, "{name}: {s:?}");
+        assert!(s.clearance_initial.unwrap() > 0.0, "{name}: starts clear");
+        assert!(s.ee_error_max_converged <= 1e-6, "{name}: {s:?}");
+    }
+}
+
+#[test]
+fn inversion_free_runs_and_reports_iterations() {
+    for name in SCENARIOS {
+        let s = run(name, "inversion_free").summary;
+        eprintln!(
+            "{name}/inversion_free: iterations max {} mean {:.3}, N_max hits {}, not converged {}, clearance_min {:?}, ee_error_max_converged {:.3e}",
+            s.iterations_max,
+            s.iterations_mean,
+            s.nmax_hits,
+            s.not_converged,
+            s.clearance_min,
+            s.ee_error_max_converged
+        );
+        assert_eq!(s.samples, run(name, "avoid").summary.samples);
+        assert!(s.iterations_max >= 1 && s.iterations_mean.is_finite());
+        // Where it converges, it converges to the tolerance.
+        assert!(s.ee_error_max_converged <= 1e-6, "{name}: {s:?}");
+        assert!(s.clearance_min.unwrap().is_finite());
+    }
+}
+
+/// J_e at `q` and its central-difference counterpart (step 1e-6): (J_e, FD).
+fn je_and_fd(problem: &Problem, target: &Target, q_prev: &[f64], q: &[f64], t: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = problem.dof();
+    let m = problem.task.dim();
+    let mut ext = Extended::new(n, m);
+    let ctx = EvalContext { target, q_prev, t };
+    ext.first_order(problem, &ctx, q);
+    let jac = DMatrix::from_column_slice(m, n, ext.task_jacobian());
+    let (n0, rank) = null_space(&jac).unwrap();
+    assert_eq!(rank, m);
+    ext.full(problem, &ctx, &n0, q).unwrap();
+    let je = ext.je.clone();
+    let h = 1e-6;
+    let mut fd = DMatrix::zeros(n, n);
+    for k in 0..n {
+        let mut qp = q.to_vec();
+        let mut qm = q.to_vec();
+        qp[k] += h;
+        qm[k] -= h;
+        let fp = offset_task_vector(&mut ext, problem, &ctx, &n0, &qp).unwrap();
+        let fm = offset_task_vector(&mut ext, problem, &ctx, &n0, &qm).unwrap();
+        for i in 0..n {
+            fd[(i, k)] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    (je.as_slice().to_vec(), fd.as_slice().to_vec())
+}
+
+/// 6-D pose on arm7 with the rounded box's chosen-point constraints, and the same check with the moving
+/// sphere's Euclidean constraints (position task, obstacle placed at a time `t` through
+/// `begin_sample`). Near configurations come from the avoidance run at its smallest clearances
+/// (constraints inside their range: J_e differs from the no-avoidance problem's), far ones are seeded
+/// random configurations.
+#[test]
+fn extended_jacobian_with_obstacle_terms_matches_finite_differences() {
+    for (name, seed) in [("s3d_pose_circle_box", 31u64), ("s3d_moving_sphere", 32)] {
+        let file = suite::builtin(name).unwrap();
+        let mut with = file.resolve(Some("avoid")).unwrap().build().unwrap();
+        let mut without = file.resolve(Some("no_avoid")).unwrap().build().unwrap();
+        let out = suite::run(&file.resolve(Some("avoid")).unwrap()).unwrap();
+        let traj = &out.trajectory;
+        let rotation = with
+            .rotation
+            .unwrap_or_else(|| elude::kinematics::tip_pose(&with.problem.chain, traj.q(0)).unwrap().r);
+        // The 8 samples of smallest clearance.
+        let mut ks: Vec<usize> = (1..traj.samples.len()).collect();
+        ks.sort_by(|&a, &b| {
+            let ca = traj.samples[a].observation.clearance.unwrap();
+            let cb = traj.samples[b].observation.clearance.unwrap();
+            ca.total_cmp(&cb)
+        });
+        let mut rng = common::rng(seed);
+        let mut cases: Vec<(usize, Vec<f64>, bool)> =
+            ks[..8].iter().map(|&k| (k, traj.q(k).to_vec(), true)).collect();
+        for _ in 0..6 {
+            cases.push((traj.samples.len() / 2, common::uniform(&mut rng, 7, -1.5, 1.5), false));
+        }
+        let mut worst: f64 = 0.0;
+        let mut active = 0;
+        for (k, q, near) in cases {
+            let t = k as f64 * traj.dt;
+            let q_prev = traj.q(k - 1).to_vec();
+            let info = SampleInfo { k, t, q_prev: &q_prev };
+            with.problem.objective.begin_sample(&info);
+            without.problem.objective.begin_sample(&info);
+            let target = Target { position: with.path.position(k, traj.dt), rotation };
+            let (je, fd) = je_and_fd(&with.problem, &target, &q_prev, &q, t);
+            let e = common::rel_err(&je, &fd);
+            worst = worst.max(e);
+            let (je0, _) = je_and_fd(&without.problem, &target, &q_prev, &q, t);
+            let differs = common::rel_err(&je, &je0) > 1e-6;
+            if near {
+                active += usize::from(differs);
+            }
+            assert!(e <= 1e-6, "{name}: k = {k}, near = {near}: relative difference {e:.3e}");
+        }
+        eprintln!(
+            "{name}: J_e vs FD worst relative difference {worst:.3e}; obstacle terms active at {active}/8 near configurations"
+        );
+        assert!(active >= 4, "{name}: obstacle terms should be active near the obstacle ({active}/8)");
+    }
+}
