@@ -15,7 +15,7 @@ use crate::chain::Chain;
 use crate::error::Result;
 use crate::kinematics::{Frame, forward};
 use crate::path::Path;
-use crate::plot::{ArmFrame, Polyline, Series, configurations_svg, step_series_svg, time_series_svg};
+use crate::plot::{ArmFrame, Polyline, Series, configurations_svg_axes, step_series_svg, time_series_svg};
 use crate::scenario::Scenario;
 use crate::scene::Scene;
 use crate::suite::Figure;
@@ -61,7 +61,9 @@ pub fn draw(
         let path_pts: Vec<[f64; 2]> =
             (0..=window).map(|k| path.position(k, dt)).map(|p| [p[a], p[b]]).collect();
         let title = format!("{label}: successive configurations");
-        figures.push(Figure { file: file.into(), svg: configurations_svg(&title, &arms, &path_pts, &[])? });
+        let axes = (["x [m]", "y [m]", "z [m]"][a], ["x [m]", "y [m]", "z [m]"][b]);
+        let svg = configurations_svg_axes(&title, &arms, &path_pts, &[], axes)?;
+        figures.push(Figure { file: file.into(), svg });
     }
     let solved = &traj.samples[1..];
     let series = |name: &str, f: &dyn Fn(&crate::tracker::Sample) -> Option<f64>| Series {

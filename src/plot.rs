@@ -263,6 +263,22 @@ pub fn configurations_svg(
     path: &[[f64; 2]],
     extra: &[Polyline],
 ) -> Result<String> {
+    configurations_svg_axes(title, frames, path, extra, ("x [m]", "y [m]"))
+}
+
+/// [`configurations_svg`] with the axis descriptions `axes` (horizontal, vertical), e.g.
+/// `("x [m]", "z [m]")` for a projection onto the base's xz plane.
+///
+/// # Errors
+///
+/// As [`configurations_svg`].
+pub fn configurations_svg_axes(
+    title: &str,
+    frames: &[ArmFrame],
+    path: &[[f64; 2]],
+    extra: &[Polyline],
+    axes: (&str, &str),
+) -> Result<String> {
     // Bounds of everything drawn.
     let mut b = Bounds::empty();
     let all_points = frames
@@ -303,8 +319,8 @@ pub fn configurations_svg(
         let mut chart = config_chart(&left, title, x_range, y_range)?;
         chart
             .configure_mesh()
-            .x_desc("x [m]")
-            .y_desc("y [m]")
+            .x_desc(axes.0)
+            .y_desc(axes.1)
             .axis_desc_style(("sans-serif", 18))
             .label_style(("sans-serif", 14))
             .light_line_style(BLACK.mix(0.04))

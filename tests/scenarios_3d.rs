@@ -151,3 +151,32 @@ fn extended_jacobian_with_obstacle_terms_matches_finite_differences() {
         assert!(active >= 4, "{name}: obstacle terms should be active near the obstacle ({active}/8)");
     }
 }
+
+/// The Panda scenario (`tests/data/panda_pose.toml`) reads `../shared/robots/panda.urdf`, so it is not
+/// in the built-in suite and runs only where the shared folder exists.
+#[test]
+fn panda_pose_with_obstacle() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let urdf = root.join("../shared/robots/panda.urdf");
+    if !urdf.is_file() {
+        eprintln!("panda_pose: SKIPPED: {} not found (the shared folder is absent)", urdf.display());
+        return;
+    }
+    let file = elude::scenario::ScenarioFile::load(&root.join("tests/data/panda_pose.toml")).unwrap();
+    let avoid = suite::run(&file.resolve(Some("avoid")).unwrap()).unwrap().summary;
+    eprintln!(
+        "panda_pose/avoid: clearance_min {:?}, iterations max {} mean {:.3}, ee_error_max {:.3e} m, orientation {:.3e} rad",
+        avoid.clearance_min,
+        avoid.iterations_max,
+        avoid.iterations_mean,
+        avoid.ee_error_max,
+        avoid.ee_orientation_error_max
+    );
+    assert!(avoid.clearance_min.unwrap() > 0.0, "{avoid:?}");
+    assert_eq!(avoid.nmax_hits, 0, "{avoid:?}");
+    assert!(avoid.converged_all, "{avoid:?}");
+    assert!(avoid.ee_error_max <= 1e-6 && avoid.ee_orientation_error_max <= 1e-6, "{avoid:?}");
+    let free = suite::run(&file.resolve(Some("no_avoid")).unwrap()).unwrap().summary;
+    eprintln!("panda_pose/no_avoid: clearance_min {:?}", free.clearance_min);
+    assert!(free.clearance_min.unwrap() < 0.0, "{free:?}");
+}
