@@ -22,17 +22,30 @@
 //!   not exactly, the offset surface, and a superquadric of exponent > 2 is inscribed in its box, so
 //!   box corners stick out of it: accepted points can be closer than d_s to a true box (see the
 //!   accuracy study).
+//! * `guaranteed`: `h = −S'(X)` with `S' = S_inflated` scaled by a certified factor `k` so that the
+//!   solid `S' ≤ 0` contains the whole `d_s`-offset of the obstacle's **true shape**
+//!   ([`crate::clearance::TrueShape`], or the superquadric itself when the obstacle has none); see
+//!   [`Superquadric::enclosing_offset`] for the derivation and the bound. Guarantee: every constrained
+//!   point with `h ≤ 0` is at exact Euclidean distance `≥ d_s` from the true shape (for planar forms, in
+//!   the plane). For [`ConstraintKind::ClosestPoint`] this holds for the whole link segment; for
+//!   [`ConstraintKind::Points`] only at the chosen points. `S'` keeps the form and exponents of `S`, so
+//!   it stays smooth. Cost: the free space lost is the region between the offset shape and `S' = 0`;
+//!   for the paper's rectangle (half-extents 0.46 × 0.2 m, power 8, `d_s = 0.2` m), `k = 1.0323`,
+//!   `S'` has semi-axes 0.681 × 0.413 m and area 1.087 m² against 0.970 m² for the exact offset rectangle
+//!   (+12 %; the inflated superquadric has 1.018 m², +5 %, but is not safe; `elude accuracy` measures
+//!   the lost free space per shape). [`ConstraintKind::Euclidean`] is exact already and ignores the mode.
 //!
 //! Link radii are not part of `h` for the point constructions: include them in `d_s` (the paper's
 //! convention); the Euclidean construction adds `r_b` explicitly.
 
 use std::sync::Arc;
 
+use crate::clearance::TrueShape;
 use crate::error::{Error, Result};
 use crate::kinematics::link_point;
 use crate::objective::{ConstraintCheck, SampleInfo, Term, TermContext};
 use crate::obstacle::motion::{Motion, Pose};
-use crate::obstacle::superquadric::{Quadric, Superquadric};
+use crate::obstacle::superquadric::{Enclosed, Quadric, Superquadric};
 use crate::penalty::Penalty;
 use crate::scalar::{Scalar, Vec3, c};
 
@@ -45,6 +58,33 @@ pub enum MarginMode {
     Paper,
     /// `h = −S_inflated(X)`, semi-axes grown by `d_s`.
     Inflate,
+    /// `h = −S'(X)` with `S'` the inflated shape scaled to enclose the `d_s`-offset of the true shape
+    /// (certified: `h ≤ 0` implies exact clearance `≥ d_s`).
+    Guaranteed,
+}
+
+impl MarginMode {
+    /// The surface function and constant shift a constraint uses for `shape` with margin `margin` [m]:
+    /// `h = shift − S_used(X)`. `exact` is the obstacle's true shape (used by
+    /// [`MarginMode::Guaranteed`] only; `None` encloses the offset of the superquadric itself).
+    pub fn constraint_surface(
+        self,
+        shape: &Superquadric,
+        margin: f64,
+        exact: Option<&TrueShape>,
+    ) -> Result<(Superquadric, f64)> {
+        if !(margin >= 0.0 && margin.is_finite()) {
+            return Err(Error::parameter("margin", margin, "a finite margin d_s >= 0 [m]"));
+        }
+        Ok(match self {
+            MarginMode::Paper => (*shape, margin * margin),
+            MarginMode::Inflate => (shape.inflated(margin)?, 0.0),
+            MarginMode::Guaranteed => {
+                let enclosed = exact.map_or(Enclosed::Itself, Enclosed::Exact);
+                (shape.enclosing_offset(enclosed, margin)?.shape, 0.0)
+            }
+        })
+    }
 }
 
 /// Which points of the arm are constrained.
@@ -76,8 +116,9 @@ pub struct ObstacleConstraint {
 
 impl ObstacleConstraint {
     /// Builds the constraint set. `radii[k]` is link `k`'s capsule radius [m] (used by the Euclidean
-    /// construction); `dof` bounds the link indices. Checks the shape, the margin, the penalty and
-    /// that the construction suits the shape.
+    /// construction); `dof` bounds the link indices. `exact` is the obstacle's true shape, used by
+    /// [`MarginMode::Guaranteed`] (`None`: the superquadric itself). Checks the shape, the margin, the
+    /// penalty and that the construction suits the shape.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         name: impl Into<String>,
@@ -88,6 +129,7 @@ impl ObstacleConstraint {
         penalty: Penalty,
         motion: Arc<dyn Motion>,
         radii: &[f64],
+        exact: Option<&TrueShape>,
     ) -> Result<Self> {
         let name = name.into();
         shape.validate()?;
@@ -103,9 +145,14 @@ impl ObstacleConstraint {
                 Ok(())
             }
         };
-        let (shape_used, shift) = match mode {
-            MarginMode::Paper => (shape, margin * margin),
-            MarginMode::Inflate => (shape.inflated(margin)?, 0.0),
+        let (shape_used, shift) = if matches!(kind, ConstraintKind::Euclidean(_))
+            && mode == MarginMode::Guaranteed
+        {
+            (shape, 0.0)
+        } else {
+            mode.constraint_surface(&shape, margin, exact).map_err(|e| {
+                Error::parameter(format!("{name}: margin_mode {mode:?}"), e, "a margin the shape supports")
+            })?
         };
         let mut dp2 = vec![];
         let mut quadric = None;

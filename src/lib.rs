@@ -6,6 +6,7 @@
 //! generic scalar, and superquadric pseudo-distance constraints checked against exact distances.
 #![warn(missing_docs)]
 
+pub mod accuracy;
 pub mod avoidance;
 pub mod chain;
 pub mod error;

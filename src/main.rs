@@ -72,6 +72,12 @@ enum Command {
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         q: Vec<f64>,
     },
+    /// Measure the pseudo-distance margins against exact distances (table, accuracy.json, figures).
+    Accuracy {
+        /// Output folder.
+        #[arg(long, default_value = "elude-out/accuracy")]
+        out: PathBuf,
+    },
 }
 
 fn main() {
@@ -103,6 +109,7 @@ fn real_main() -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
+        Command::Accuracy { out } => run_accuracy(&out),
     }
 }
 
@@ -126,6 +133,18 @@ fn run_suite(out: &Path, only: &[String]) -> Result<()> {
     }
     print_table(&rows);
     println!("\noutputs under {}/<scenario>/<variant>/", out.display());
+    Ok(())
+}
+
+fn run_accuracy(out: &Path) -> Result<()> {
+    let report = elude::accuracy::study(&elude::accuracy::StudyConfig::default())?;
+    fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    fs::write(out.join("accuracy.json"), report.to_json()?)?;
+    for f in report.figures() {
+        fs::write(out.join(&f.file), &f.svg)?;
+    }
+    print!("{}", report.table());
+    println!("\noutputs under {}/", out.display());
     Ok(())
 }
 

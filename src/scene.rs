@@ -238,6 +238,7 @@ impl Scene {
                     c.penalty,
                     motion.clone(),
                     &radii,
+                    exact.as_ref(),
                 )?;
                 constraints.push((c.weight, term));
             }

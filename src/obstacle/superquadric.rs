@@ -629,3 +629,444 @@ impl Quadric {
         (lambda, self.value(&x))
     }
 }
+
+// ---------------------------------------------------------------------------------------------------
+// Gauge function, scaling and the certified enclosing fit used by the guaranteed margin.
+// ---------------------------------------------------------------------------------------------------
+
+/// Relative safety factor applied on top of the certified bound of [`Superquadric::enclosing_offset`]
+/// (covers rounding in the evaluation of `S`): the fitted scale is `bound · (1 + 1e-6)`.
+pub const ENCLOSING_SAFETY: f64 = 1e-6;
+
+/// Evaluation budget of the branch-and-bound of [`Superquadric::enclosing_offset`]. When it runs out
+/// the bound is still valid, only less tight (see [`EnclosingFit::gap`]).
+pub const ENCLOSING_MAX_EVALUATIONS: usize = 400_000;
+
+/// The solid to be enclosed, with its offset, by [`Superquadric::enclosing_offset`].
+#[derive(Debug, Clone, Copy)]
+pub enum Enclosed<'a> {
+    /// A true shape (box, cylinder, cone, ball, polyhedron) in the obstacle frame.
+    Exact(&'a crate::clearance::TrueShape),
+    /// The solid `S ≤ 0` of the superquadric itself (for shapes without a separate true shape).
+    Itself,
+}
+
+/// The result of [`Superquadric::enclosing_offset`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnclosingFit {
+    /// The fitted superquadric `S'`: `base.scaled(scale)` with `base = shape.inflated(ds)`.
+    pub shape: Superquadric,
+    /// The scale `k` applied to every length of the inflated shape (`bound · (1 + ENCLOSING_SAFETY)`).
+    pub scale: f64,
+    /// The largest gauge value found at a sample point: no valid scale is below it.
+    pub lower: f64,
+    /// The certified upper bound on the gauge over the offset solid.
+    pub bound: f64,
+    /// Gauge evaluations spent.
+    pub evaluations: usize,
+}
+
+impl EnclosingFit {
+    /// `bound / lower − 1`: how much larger than necessary the certified scale can be (relative).
+    pub fn gap(&self) -> f64 {
+        self.bound / self.lower - 1.0
+    }
+}
+
+impl Superquadric {
+    /// The shape with every length (semi-axes, radii, half-heights, taper offsets) multiplied by
+    /// `k > 0`, slopes and exponents unchanged: `S_k(X) = S(X / k)`, the solid scaled about the
+    /// obstacle-frame origin. The result is validated.
+    pub fn scaled(&self, k: f64) -> Result<Superquadric> {
+        if !(k.is_finite() && k > 0.0) {
+            return Err(Error::parameter("scale", k, "a finite scale > 0"));
+        }
+        let out = match *self {
+            Superquadric::Ellipsoid { a, b, c } => Superquadric::Ellipsoid { a: k * a, b: k * b, c: k * c },
+            Superquadric::Sphere { r } => Superquadric::Sphere { r: k * r },
+            Superquadric::Even { a, b, c, n } => Superquadric::Even { a: k * a, b: k * b, c: k * c, n },
+            Superquadric::Cylindrical { r, h, n } => Superquadric::Cylindrical { r: k * r, h: k * h, n },
+            Superquadric::General { a, b, c, l, m, n } => {
+                Superquadric::General { a: k * a, b: k * b, c: k * c, l, m, n }
+            }
+            Superquadric::Trapezoid { a, m, d, c, n } => {
+                Superquadric::Trapezoid { a: k * a, m, d: k * d, c: k * c, n }
+            }
+            Superquadric::Pyramid { m1, d1, m2, d2, c, n } => {
+                Superquadric::Pyramid { m1, d1: k * d1, m2, d2: k * d2, c: k * c, n }
+            }
+            Superquadric::Cone { m, d, c, n } => Superquadric::Cone { m, d: k * d, c: k * c, n },
+            Superquadric::Ellipse { a, b } => Superquadric::Ellipse { a: k * a, b: k * b },
+            Superquadric::Circle { r } => Superquadric::Circle { r: k * r },
+            Superquadric::SuperEllipse { a, b, n } => Superquadric::SuperEllipse { a: k * a, b: k * b, n },
+            Superquadric::Trapezoid2d { a, m, d, n } => {
+                Superquadric::Trapezoid2d { a: k * a, m, d: k * d, n }
+            }
+        };
+        out.validate()?;
+        Ok(out)
+    }
+
+    /// A lower bound `ρ` [m] on the inradius about the origin: the ball (disc for planar forms) of
+    /// radius `ρ` lies in the solid `S ≤ 0`. Every form contains the ellipsoid with its smallest
+    /// half-widths (a power `2n ≥ 2` of a number in `[−1, 1]` is at most its square), so `ρ` is the
+    /// smallest semi-axis, radius, half-height or tapered half-width (`d − |m|·extent`).
+    pub fn inradius_bound(&self) -> f64 {
+        match *self {
+            Superquadric::Ellipsoid { a, b, c } | Superquadric::Even { a, b, c, .. } => a.min(b).min(c),
+            Superquadric::General { a, b, c, .. } => a.min(b).min(c),
+            Superquadric::Sphere { r } | Superquadric::Circle { r } => r,
+            Superquadric::Cylindrical { r, h, .. } => r.min(h),
+            Superquadric::Trapezoid { a, m, d, c, .. } => a.min(d - m.abs() * a).min(c),
+            Superquadric::Pyramid { m1, d1, m2, d2, c, .. } => {
+                (d1 - m1.abs() * c).min(d2 - m2.abs() * c).min(c)
+            }
+            Superquadric::Cone { m, d, c, .. } => (d - m.abs() * c).min(c),
+            Superquadric::Ellipse { a, b } | Superquadric::SuperEllipse { a, b, .. } => a.min(b),
+            Superquadric::Trapezoid2d { a, m, d, .. } => a.min(d - m.abs() * a),
+        }
+    }
+
+    /// The gauge (Minkowski functional) of the solid at `x` (obstacle frame [m]):
+    /// `γ(x) = min { t > 0 : S(x / t) ≤ 0 }`, so `S(x) ≤ 0 ⇔ γ(x) ≤ 1`, and `γ` is positively
+    /// homogeneous. For a convex solid containing the ball of radius `ρ` ([`Self::inradius_bound`]), `γ`
+    /// is convex and `1/ρ`-Lipschitz. Closed form `(Σ |xᵢ/aᵢ|^{2n})^{1/2n}` for the single-exponent
+    /// untapered forms; otherwise bisection (64 steps) on `t ∈ (0, |x|/ρ]`, returning the upper end
+    /// (a value `t` with `S(x/t) ≤ 0` as evaluated). Planar forms ignore `x[2]`. Dimensionless.
+    pub fn gauge(&self, x: &[f64; 3]) -> f64 {
+        let pw = |u: f64, p: i32| u.abs().powi(p);
+        match *self {
+            Superquadric::Ellipsoid { a, b, c } => {
+                ((x[0] / a).powi(2) + (x[1] / b).powi(2) + (x[2] / c).powi(2)).sqrt()
+            }
+            Superquadric::Sphere { r } => (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt() / r,
+            Superquadric::Even { a, b, c, n } => {
+                let p = even(n);
+                let m = (x[0] / a).abs().max((x[1] / b).abs()).max((x[2] / c).abs());
+                if m == 0.0 {
+                    return 0.0;
+                }
+                m * (pw(x[0] / a / m, p) + pw(x[1] / b / m, p) + pw(x[2] / c / m, p)).powf(1.0 / p as f64)
+            }
+            Superquadric::Ellipse { a, b } => ((x[0] / a).powi(2) + (x[1] / b).powi(2)).sqrt(),
+            Superquadric::Circle { r } => (x[0] * x[0] + x[1] * x[1]).sqrt() / r,
+            Superquadric::SuperEllipse { a, b, n } => {
+                let p = even(n);
+                let m = (x[0] / a).abs().max((x[1] / b).abs());
+                if m == 0.0 {
+                    return 0.0;
+                }
+                m * (pw(x[0] / a / m, p) + pw(x[1] / b / m, p)).powf(1.0 / p as f64)
+            }
+            _ => {
+                let norm = if self.is_planar() {
+                    (x[0] * x[0] + x[1] * x[1]).sqrt()
+                } else {
+                    (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt()
+                };
+                if norm == 0.0 {
+                    return 0.0;
+                }
+                let inside = |t: f64| self.value(&[x[0] / t, x[1] / t, x[2] / t]) <= 0.0;
+                let mut hi = norm / self.inradius_bound() * (1.0 + 1e-12);
+                while !inside(hi) {
+                    hi *= 1.0 + 1e-9; // only reached through rounding
+                }
+                let mut lo = 0.0;
+                for _ in 0..64 {
+                    let mid = 0.5 * (lo + hi);
+                    if inside(mid) {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                hi
+            }
+        }
+    }
+
+    /// Fits a superquadric of the same form and exponents that **encloses the `ds`-offset** of a solid,
+    /// with a certified bound: `S' = base.scaled(k)`, `base = self.inflated(ds)`, and every point `X`
+    /// with `S'(X) ≥ 0` is at Euclidean distance `≥ ds` from the solid (for planar forms: in the plane,
+    /// for the solid projected on it, i.e. for the prism).
+    ///
+    /// # Derivation
+    ///
+    /// `S'(X) ≤ 0 ⇔ γ_base(X) ≤ k` ([`Self::gauge`]), so `S'` encloses the offset `O = T ⊕ B(ds)` iff
+    /// `k ≥ max_O γ_base`. `γ_base` is convex, so its maximum over `O = conv(ext T) ⊕ B(ds)` is attained on
+    /// `{e + ds·u : e ∈ ext T, |u| = 1}`: the corner spheres (circles) of a box, the rim circles of a
+    /// cylinder, rim and apex of a cone, the vertices of a polyhedron, the surface of a ball or of the
+    /// superquadric itself. These sets are parametrised by angles `p` over boxes with Lipschitz weights
+    /// `wᵢ` (`|X(p) − X(p')| ≤ Σ wᵢ |pᵢ − p'ᵢ|`: `ds` per sphere angle, the rim radius per rim angle,
+    /// `R + R²/ρ_T` per angle for the radial surface map `ω ↦ ω/γ_T(ω)` of a superquadric of circumradius
+    /// `R`), and `γ_base` is `1/ρ`-Lipschitz, so on a parameter cell of centre `c` and widths `Δᵢ`,
+    /// `γ_base ≤ γ_base(X(c)) + Σ wᵢ Δᵢ / (2ρ)`. A best-first branch-and-bound splits cells until the
+    /// largest such bound is within `1e-5` (relative) of the largest sampled value, or
+    /// [`ENCLOSING_MAX_EVALUATIONS`] is spent; the largest remaining cell bound is `bound`, and
+    /// `k = bound · (1 + ENCLOSING_SAFETY)`. Points of the open offset then have `S' < 0` strictly
+    /// (a convex function attaining its maximum in the interior of a convex set is constant there).
+    ///
+    /// Closed forms: sphere/circle around a ball/disc (or itself): `k = (R + ds)/(r + ds)`;
+    /// `ds = 0` with [`Enclosed::Itself`]: `k = 1`.
+    ///
+    /// Requires a convex superquadric ([`Self::is_convex`]); errors otherwise, or for invalid `ds`.
+    pub fn enclosing_offset(&self, enclosed: Enclosed<'_>, ds: f64) -> Result<EnclosingFit> {
+        use crate::clearance::TrueShape;
+        self.validate()?;
+        if !self.is_convex() {
+            return Err(Error::parameter(
+                format!("{}: shape", self.kind()),
+                "a non-convex taper",
+                "a convex superquadric for the guaranteed margin",
+            ));
+        }
+        let base = self.inflated(ds)?;
+        if let Enclosed::Exact(t) = enclosed {
+            t.validate()?;
+        }
+        let planar = self.is_planar();
+        let finish = |lower: f64, bound: f64, evaluations: usize| -> Result<EnclosingFit> {
+            let scale = bound * (1.0 + ENCLOSING_SAFETY);
+            Ok(EnclosingFit { shape: base.scaled(scale)?, scale, lower, bound, evaluations })
+        };
+        // Closed forms.
+        let round_true = match (enclosed, self) {
+            (Enclosed::Itself, Superquadric::Sphere { r } | Superquadric::Circle { r }) => Some(*r),
+            (Enclosed::Exact(TrueShape::Ball { radius }), Superquadric::Sphere { .. }) => Some(*radius),
+            (Enclosed::Exact(TrueShape::Ball { radius }), Superquadric::Circle { .. }) => Some(*radius),
+            (Enclosed::Exact(TrueShape::Cylinder { radius, .. }), Superquadric::Circle { .. }) => {
+                Some(*radius)
+            }
+            _ => None,
+        };
+        if let (Some(rt), Superquadric::Sphere { r } | Superquadric::Circle { r }) = (round_true, base) {
+            let k = (rt + ds) / r;
+            return finish(k, k, 0);
+        }
+        if ds == 0.0 && matches!(enclosed, Enclosed::Itself) {
+            return finish(1.0, 1.0, 0);
+        }
+        // Extreme-point pieces: (base point kind, Lipschitz weights, parameter boxes).
+        let mut pieces: Vec<Piece> = vec![];
+        let sphere_dims = if planar { 1 } else { 2 };
+        let offset = |pieces: &mut Vec<Piece>, origin: Origin| {
+            let (mut lo, mut hi, mut w) = origin.dims(planar);
+            if ds > 0.0 {
+                lo.push(0.0);
+                hi.push(if planar { 2.0 * std::f64::consts::PI } else { std::f64::consts::PI });
+                w.push(ds);
+                if sphere_dims == 2 {
+                    lo.push(0.0);
+                    hi.push(2.0 * std::f64::consts::PI);
+                    w.push(ds);
+                }
+            }
+            pieces.push(Piece { origin, lo, hi, w });
+        };
+        match enclosed {
+            Enclosed::Itself => {
+                let rho_t = self.inradius_bound();
+                let he = self.half_extents();
+                let r = if planar {
+                    he[0].hypot(he[1])
+                } else {
+                    (he[0] * he[0] + he[1] * he[1] + he[2] * he[2]).sqrt()
+                };
+                offset(&mut pieces, Origin::Surface { weight: r + r * r / rho_t });
+            }
+            Enclosed::Exact(t) => match t {
+                TrueShape::Ball { radius } => offset(&mut pieces, Origin::Sphere { r: *radius }),
+                TrueShape::Cuboid { half_extents: h } => {
+                    for s in 0..8 {
+                        let sg = |i: usize| if s >> i & 1 == 1 { -1.0 } else { 1.0 };
+                        offset(&mut pieces, Origin::Point([sg(0) * h[0], sg(1) * h[1], sg(2) * h[2]]));
+                    }
+                }
+                TrueShape::Cylinder { radius, half_height } => {
+                    offset(&mut pieces, Origin::Rim { r: *radius, z: *half_height });
+                    offset(&mut pieces, Origin::Rim { r: *radius, z: -*half_height });
+                }
+                TrueShape::Cone { radius, half_height } => {
+                    offset(&mut pieces, Origin::Rim { r: *radius, z: -*half_height });
+                    offset(&mut pieces, Origin::Point([0.0, 0.0, *half_height]));
+                }
+                TrueShape::ConvexPolyhedron { points } => {
+                    for p in points {
+                        offset(&mut pieces, Origin::Point(*p));
+                    }
+                }
+            },
+        }
+        let (lower, bound, evaluations) = branch_and_bound(self, &base, planar, &pieces);
+        finish(lower, bound, evaluations)
+    }
+}
+
+/// Where the extreme points of the enclosed solid lie (before the offset).
+#[derive(Debug, Clone, Copy)]
+enum Origin {
+    /// A vertex.
+    Point([f64; 3]),
+    /// A horizontal circle of radius `r` at height `z` around the local z axis (one angle).
+    Rim { r: f64, z: f64 },
+    /// A sphere of radius `r` about the origin (circle for planar forms).
+    Sphere { r: f64 },
+    /// The surface of the superquadric itself, as the radial map `ω ↦ ω / γ(ω)`.
+    Surface { weight: f64 },
+}
+
+impl Origin {
+    fn dims(&self, planar: bool) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        use std::f64::consts::PI;
+        let ang = |w: f64| -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+            if planar {
+                (vec![0.0], vec![2.0 * PI], vec![w])
+            } else {
+                (vec![0.0, 0.0], vec![PI, 2.0 * PI], vec![w, w])
+            }
+        };
+        match *self {
+            Origin::Point(_) => (vec![], vec![], vec![]),
+            Origin::Rim { r, .. } => (vec![0.0], vec![2.0 * PI], vec![r]),
+            Origin::Sphere { r } => ang(r),
+            Origin::Surface { weight } => ang(weight),
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Piece {
+    origin: Origin,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    w: Vec<f64>,
+}
+
+/// Unit direction of the sphere angles (polar `θ`, azimuth `φ`), or of the circle angle when planar.
+fn direction(planar: bool, p: &[f64]) -> [f64; 3] {
+    if planar {
+        [p[0].cos(), p[0].sin(), 0.0]
+    } else {
+        let (st, ct) = p[0].sin_cos();
+        [st * p[1].cos(), st * p[1].sin(), ct]
+    }
+}
+
+fn piece_point(shape: &Superquadric, planar: bool, piece: &Piece, p: &[f64]) -> [f64; 3] {
+    let (e, rest) = match piece.origin {
+        Origin::Point(v) => (v, p),
+        Origin::Rim { r, z } => ([r * p[0].cos(), r * p[0].sin(), z], &p[1..]),
+        Origin::Sphere { r } => {
+            let u = direction(planar, p);
+            let k = if planar { 1 } else { 2 };
+            ([r * u[0], r * u[1], r * u[2]], &p[k..])
+        }
+        Origin::Surface { .. } => {
+            let u = direction(planar, p);
+            let g = shape.gauge(&u);
+            let k = if planar { 1 } else { 2 };
+            ([u[0] / g, u[1] / g, u[2] / g], &p[k..])
+        }
+    };
+    if rest.is_empty() {
+        return e;
+    }
+    let u = direction(planar, rest);
+    let ds = piece.w[piece.w.len() - 1];
+    [e[0] + ds * u[0], e[1] + ds * u[1], if planar { e[2] } else { e[2] + ds * u[2] }]
+}
+
+struct Cell {
+    ub: f64,
+    piece: usize,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl PartialEq for Cell {
+    fn eq(&self, o: &Self) -> bool {
+        self.ub.total_cmp(&o.ub).is_eq()
+    }
+}
+impl Eq for Cell {}
+impl PartialOrd for Cell {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Cell {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.ub.total_cmp(&o.ub)
+    }
+}
+
+/// Best-first branch-and-bound of `max γ_base` over the pieces; returns `(lower, bound, evaluations)`.
+fn branch_and_bound(
+    shape: &Superquadric,
+    base: &Superquadric,
+    planar: bool,
+    pieces: &[Piece],
+) -> (f64, f64, usize) {
+    let rho = base.inradius_bound();
+    let mut lower = 0.0f64;
+    let mut evals = 0usize;
+    let mut heap = std::collections::BinaryHeap::new();
+    let eval_cell = |piece: usize, lo: Vec<f64>, hi: Vec<f64>, lower: &mut f64, evals: &mut usize| -> Cell {
+        let pc = &pieces[piece];
+        let c: Vec<f64> = lo.iter().zip(&hi).map(|(a, b)| 0.5 * (a + b)).collect();
+        let x = piece_point(shape, planar, pc, &c);
+        let g = base.gauge(&x);
+        *evals += 1;
+        *lower = lower.max(g);
+        let radius: f64 = pc.w.iter().zip(lo.iter().zip(&hi)).map(|(w, (a, b))| w * (b - a) * 0.5).sum();
+        Cell { ub: g + radius / rho, piece, lo, hi }
+    };
+    for (i, pc) in pieces.iter().enumerate() {
+        let dims = pc.lo.len();
+        let splits = 8usize;
+        let count = splits.pow(dims as u32);
+        for idx in 0..count {
+            let mut lo = pc.lo.clone();
+            let mut hi = pc.hi.clone();
+            let mut r = idx;
+            for d in 0..dims {
+                let j = r % splits;
+                r /= splits;
+                let step = (pc.hi[d] - pc.lo[d]) / splits as f64;
+                lo[d] = pc.lo[d] + j as f64 * step;
+                hi[d] = lo[d] + step;
+            }
+            let cell = eval_cell(i, lo, hi, &mut lower, &mut evals);
+            heap.push(cell);
+        }
+    }
+    loop {
+        let Some(top) = heap.pop() else {
+            return (lower, lower, evals);
+        };
+        if top.ub <= lower {
+            return (lower, lower, evals);
+        }
+        if top.ub - lower <= 1e-5 * lower || evals >= ENCLOSING_MAX_EVALUATIONS || top.lo.is_empty() {
+            return (lower, top.ub.max(lower), evals);
+        }
+        let pc = &pieces[top.piece];
+        let d = (0..top.lo.len())
+            .max_by(|&a, &b| {
+                (pc.w[a] * (top.hi[a] - top.lo[a])).total_cmp(&(pc.w[b] * (top.hi[b] - top.lo[b])))
+            })
+            .unwrap_or(0);
+        let mid = 0.5 * (top.lo[d] + top.hi[d]);
+        let (mut hi1, mut lo2) = (top.hi.clone(), top.lo.clone());
+        hi1[d] = mid;
+        lo2[d] = mid;
+        let c1 = eval_cell(top.piece, top.lo, hi1, &mut lower, &mut evals);
+        let c2 = eval_cell(top.piece, lo2, top.hi, &mut lower, &mut evals);
+        for c in [c1, c2] {
+            if c.ub > lower {
+                heap.push(c);
+            }
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! The accuracy study: the guaranteed margin has no false-safe point over 10⁶ points per shape, the
+//! paper's literal margin has many on the rectangle of s622, and the study is reproducible.
+
+use elude::accuracy::{StudyConfig, study};
+use elude::avoidance::MarginMode;
+use elude::clearance::TrueShape;
+use elude::obstacle::superquadric::{Enclosed, Superquadric};
+
+#[test]
+fn guaranteed_margin_has_no_false_safe_point() {
+    let config = StudyConfig {
+        samples: 1_000_000,
+        modes: vec![MarginMode::Guaranteed],
+        // Points beyond the box grown by d_s cannot be closer than d_s: nothing is lost by the tighter box.
+        box_margin_factor: 1.05,
+        scatter_points: 0,
+        ..StudyConfig::default()
+    };
+    let report = study(&config).expect("study");
+    assert_eq!(report.cases.len(), config.cases.len());
+    for c in &report.cases {
+        let r = &c.modes[0];
+        assert_eq!(r.mode, MarginMode::Guaranteed);
+        assert_eq!(c.samples, 1_000_000);
+        assert_eq!(
+            r.false_safe, 0,
+            "{}: {} false-safe points (worst accepted {:?})",
+            c.name, r.false_safe, r.worst_accepted_clearance
+        );
+        assert!(r.worst_accepted_clearance.is_some_and(|w| w >= config.margin), "{}", c.name);
+        assert!(r.accepted > 0, "{}", c.name);
+    }
+}
+
+#[test]
+fn paper_margin_is_false_safe_on_the_s622_rectangle_and_study_is_reproducible() {
+    let config = StudyConfig {
+        samples: 20_000,
+        cases: StudyConfig::default()
+            .cases
+            .into_iter()
+            .filter(|c| c.name == "rect_p8" || c.name == "ellipse")
+            .collect(),
+        ..StudyConfig::default()
+    };
+    let a = study(&config).expect("study");
+    let b = study(&config).expect("study");
+    assert_eq!(a, b);
+    assert_eq!(a.to_json().expect("json"), b.to_json().expect("json"));
+    let rect = a.cases.iter().find(|c| c.name == "rect_p8").expect("rect");
+    let paper = rect.modes.iter().find(|m| m.mode == MarginMode::Paper).expect("paper");
+    let guaranteed = rect.modes.iter().find(|m| m.mode == MarginMode::Guaranteed).expect("guaranteed");
+    assert!(paper.false_safe_rate > 0.05, "paper false-safe rate {}", paper.false_safe_rate);
+    assert!(paper.worst_accepted_clearance.is_some_and(|w| w < 0.01));
+    assert_eq!(guaranteed.false_safe, 0);
+    let other = study(&StudyConfig { seed: 7, ..config.clone() }).expect("study");
+    assert_ne!(other, a);
+}
+
+#[test]
+fn enclosing_fit_of_the_s622_rectangle() {
+    let shape = Superquadric::SuperEllipse { a: 0.46, b: 0.2, n: 4 };
+    let rect = TrueShape::rectangle(0.46, 0.2);
+    let fit = shape.enclosing_offset(Enclosed::Exact(&rect), 0.2).expect("fit");
+    assert!(fit.scale > 1.0 && fit.scale < 1.1, "scale {}", fit.scale);
+    assert!(fit.gap() < 1e-4, "gap {}", fit.gap());
+    // Dense check of the rounded corner of the offset rectangle: strictly inside S'.
+    for i in 0..=100_000 {
+        let t = i as f64 / 100_000.0 * std::f64::consts::FRAC_PI_2;
+        let x = [0.46 + 0.2 * t.cos(), 0.2 + 0.2 * t.sin(), 0.0];
+        assert!(fit.shape.value(&x) < 0.0, "corner point {x:?}");
+    }
+    // The fit is tight: a slightly smaller scale misses the corner.
+    let smaller = shape.inflated(0.2).unwrap().scaled(fit.lower * (1.0 - 1e-4)).unwrap();
+    let worst = (0..=100_000)
+        .map(|i| {
+            let t = i as f64 / 100_000.0 * std::f64::consts::FRAC_PI_2;
+            smaller.value(&[0.46 + 0.2 * t.cos(), 0.2 + 0.2 * t.sin(), 0.0])
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(worst > 0.0);
+    // Closed form for circles.
+    let c = Superquadric::Circle { r: 0.3 }
+        .enclosing_offset(Enclosed::Exact(&TrueShape::circle(0.3)), 0.2)
+        .unwrap();
+    assert!((c.scale - 1.0).abs() < 1e-5);
+}
+
+#[test]
+fn guaranteed_mode_errors_on_non_convex_taper() {
+    let shape = Superquadric::Trapezoid2d { a: 1.0, m: 0.95, d: 1.0, n: 1 };
+    assert!(!shape.is_convex());
+    assert!(MarginMode::Guaranteed.constraint_surface(&shape, 0.1, None).is_err());
+    assert!(MarginMode::Guaranteed.constraint_surface(&Superquadric::Circle { r: 0.3 }, -1.0, None).is_err());
+}
