@@ -18,7 +18,7 @@
 //! Exact distances: [`crate::clearance::ExactShape`] (parry) for cases with a true shape; for shapes
 //! without one (ellipse, ellipsoid, cone frustum) the true shape is the superquadric itself and the
 //! distance is found by dense sampling of its surface (radial map `ω ↦ ω/γ(ω)`, a fixed angular grid,
-//! then a local pattern search refined to 1e-9 rad), accurate to far below the margin; see
+//! then a local pattern search refined to 1e-8 rad), accurate to far below the margin; see
 //! `SampledSurface`. The adapter `Target` makes it a one-line change to use a support-map distance.
 //!
 //! The random numbers come from a self-contained SplitMix64 generator seeded by
@@ -31,7 +31,7 @@ use serde::Serialize;
 use crate::avoidance::MarginMode;
 use crate::clearance::{Capsule, ExactShape, Placement, TrueShape};
 use crate::error::{Error, Result};
-use crate::obstacle::superquadric::Superquadric;
+use crate::obstacle::superquadric::{Enclosed, Superquadric};
 use crate::suite::Figure;
 
 /// One shape of the study.
@@ -189,6 +189,8 @@ pub struct ModeRow {
     pub rejected_measure: f64,
     /// Guaranteed mode: the certified scale `k` of the inflated superquadric.
     pub scale: Option<f64>,
+    /// Guaranteed mode: how much larger than necessary `k` can be, `bound/lower − 1`.
+    pub certified_gap: Option<f64>,
 }
 
 /// The results of one case.
@@ -264,7 +266,7 @@ impl Target {
 
 /// The surface of a superquadric as the radial map `y(ω) = ω/γ(ω)` over polar/azimuth angles (one
 /// angle for planar forms), tabulated on a grid; a point's distance is the minimum over the grid,
-/// polished by a pattern search in the angles (steps halved down to 1e-9 rad) from the best node.
+/// polished by a pattern search in the angles (steps halved down to 1e-8 rad) from the best node.
 struct SampledSurface {
     shape: Superquadric,
     planar: bool,
@@ -276,7 +278,7 @@ struct SampledSurface {
 impl SampledSurface {
     fn new(shape: Superquadric) -> Self {
         let planar = shape.is_planar();
-        let (nt, np) = if planar { (1, 4096) } else { (96, 192) };
+        let (nt, np) = if planar { (1, 4096) } else { (48, 96) };
         let mut points = Vec::with_capacity(nt * np);
         let mut s = SampledSurface { shape, planar, nt, np, points: vec![] };
         for i in 0..nt {
@@ -320,7 +322,7 @@ impl SampledSurface {
         let (mut t, mut p) = (self.theta(best.1 / self.np), self.phi(best.1 % self.np));
         let mut f = best.0;
         let mut step = 2.0 * std::f64::consts::PI / self.np as f64;
-        while step > 1e-9 {
+        while step > 1e-8 {
             let mut improved = false;
             let dirs: &[(f64, f64)] = if self.planar {
                 &[(0.0, 1.0), (0.0, -1.0)]
@@ -400,12 +402,14 @@ pub fn study(config: &StudyConfig) -> Result<StudyReport> {
         };
         let mut used = Vec::with_capacity(config.modes.len());
         for &mode in &config.modes {
-            let (s, shift) = mode.constraint_surface(&case.shape, ds, case.exact.as_ref())?;
-            let scale = if mode == MarginMode::Guaranteed {
-                let infl = case.shape.inflated(ds)?;
-                Some(s.half_extents()[0] / infl.half_extents()[0])
+            // The guaranteed surface is `MarginMode::constraint_surface`'s, i.e. the fit's shape.
+            let (s, shift, scale) = if mode == MarginMode::Guaranteed {
+                let enclosed = case.exact.as_ref().map_or(Enclosed::Itself, Enclosed::Exact);
+                let fit = case.shape.enclosing_offset(enclosed, ds)?;
+                (fit.shape, 0.0, Some((fit.scale, fit.gap())))
             } else {
-                None
+                let (s, shift) = mode.constraint_surface(&case.shape, ds, case.exact.as_ref())?;
+                (s, shift, None)
             };
             used.push((mode, s, shift, scale));
         }
@@ -461,7 +465,8 @@ pub fn study(config: &StudyConfig) -> Result<StudyReport> {
                 lost_free_fraction: if free > 0 { conservative[i] as f64 / free as f64 } else { 0.0 },
                 worst_accepted_clearance: worst[i].is_finite().then_some(worst[i]),
                 rejected_measure: measure * rejected[i] as f64 / n,
-                scale: *scale,
+                scale: scale.map(|s| s.0),
+                certified_gap: scale.map(|s| s.1),
             })
             .collect();
         cases.push(CaseReport {
@@ -515,7 +520,7 @@ impl StudyReport {
             for r in &c.modes {
                 let _ = writeln!(
                     s,
-                    "{:<18} {:<10} {:>9} {:>11} {:>9.5} {:>10} {:>10.4} {:>12} {:>10.4} {:>10.4} {:>8}",
+                    "{:<18} {:<10} {:>9} {:>11} {:>9.5} {:>10} {:>10.4} {:>12} {:>10.4} {:>10.4} {:>8} {:>9}",
                     c.name,
                     mode_name(r.mode),
                     r.accepted,
@@ -527,6 +532,7 @@ impl StudyReport {
                     r.rejected_measure,
                     c.offset_measure,
                     r.scale.map_or("-".into(), |k| format!("{k:.5}")),
+                    r.certified_gap.map_or("-".into(), |g| format!("{g:.1e}")),
                 );
             }
         }

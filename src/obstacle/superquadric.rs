@@ -767,19 +767,48 @@ impl Superquadric {
                 if norm == 0.0 {
                     return 0.0;
                 }
-                let inside = |t: f64| self.value(&[x[0] / t, x[1] / t, x[2] / t]) <= 0.0;
+                // Safeguarded Newton on φ(t) = S(x/t) (φ' by a dual number), inside the bracket
+                // (lo, hi] with φ(hi) ≤ 0; the result is a t with φ(t) ≤ 0 as evaluated.
+                let phi = |t: f64| -> (f64, f64) {
+                    let tt = crate::scalar::Dual64::new(t, 1.0);
+                    let y = x.map(|v| crate::scalar::Dual64::from(v) / tt);
+                    let s = self.surface(&y);
+                    (s.re, s.eps)
+                };
                 let mut hi = norm / self.inradius_bound() * (1.0 + 1e-12);
-                while !inside(hi) {
+                while self.value(&[x[0] / hi, x[1] / hi, x[2] / hi]) > 0.0 {
                     hi *= 1.0 + 1e-9; // only reached through rounding
                 }
-                let mut lo = 0.0;
-                for _ in 0..64 {
-                    let mid = 0.5 * (lo + hi);
-                    if inside(mid) {
-                        hi = mid;
+                let mut lo = 0.0f64;
+                let mut t = hi;
+                for _ in 0..100 {
+                    let (f, df) = phi(t);
+                    if f <= 0.0 {
+                        hi = hi.min(t);
                     } else {
-                        lo = mid;
+                        lo = lo.max(t);
                     }
+                    if hi - lo <= 1e-15 * hi {
+                        break;
+                    }
+                    let newton = t - f / df;
+                    if newton.is_finite() && (newton - t).abs() <= 1e-14 * t {
+                        // Converged: step just past the root to the inside.
+                        let mut c = newton.max(t) * (1.0 + 1e-13);
+                        for _ in 0..50 {
+                            if c >= hi || self.value(&[x[0] / c, x[1] / c, x[2] / c]) <= 0.0 {
+                                break;
+                            }
+                            c *= 1.0 + 1e-12;
+                        }
+                        hi = hi.min(c);
+                        break;
+                    }
+                    t = if newton.is_finite() && newton > lo && newton < hi {
+                        newton
+                    } else {
+                        0.5 * (lo + hi)
+                    };
                 }
                 hi
             }
