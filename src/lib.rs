@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod accuracy;
 pub mod avoidance;
 pub mod chain;
 pub mod error;

@@ -241,6 +241,7 @@ impl Scene {
                     c.penalty,
                     motion.clone(),
                     &radii,
+                    exact.as_ref(),
                 )
                 .map_err(|e| e.within(at(&format!("constraints[{j}]"))))?;
                 constraints.push((c.weight, term));
