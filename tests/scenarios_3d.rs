@@ -69,8 +69,15 @@ fn inversion_free_runs_and_reports_iterations() {
     }
 }
 
-/// J_e at `q` and its central-difference counterpart (step 1e-6): (J_e, FD).
-fn je_and_fd(problem: &Problem, target: &Target, q_prev: &[f64], q: &[f64], t: f64) -> (Vec<f64>, Vec<f64>) {
+/// J_e at `q` and its central-difference counterpart with step `h`: (J_e, FD).
+fn je_and_fd(
+    problem: &Problem,
+    target: &Target,
+    q_prev: &[f64],
+    q: &[f64],
+    t: f64,
+    h: f64,
+) -> (Vec<f64>, Vec<f64>) {
     let n = problem.dof();
     let m = problem.task.dim();
     let mut ext = Extended::new(n, m);
@@ -81,7 +88,6 @@ fn je_and_fd(problem: &Problem, target: &Target, q_prev: &[f64], q: &[f64], t: f
     assert_eq!(rank, m);
     ext.full(problem, &ctx, &n0, q).unwrap();
     let je = ext.je.clone();
-    let h = 1e-6;
     let mut fd = DMatrix::zeros(n, n);
     for k in 0..n {
         let mut qp = q.to_vec();
@@ -98,13 +104,14 @@ fn je_and_fd(problem: &Problem, target: &Target, q_prev: &[f64], q: &[f64], t: f
 }
 
 /// 6-D pose on arm7 with the rounded box's chosen-point constraints, and the same check with the moving
-/// sphere's Euclidean constraints (position task, obstacle placed at a time `t` through
-/// `begin_sample`). Near configurations come from the avoidance run at its smallest clearances
+/// sphere's Euclidean constraints and the closest-point/chosen-point constraints of the three-obstacle
+/// scene (position tasks; the moving obstacle is placed at time `t` through `begin_sample`). Near configurations come from the avoidance run at its smallest clearances
 /// (constraints inside their range: J_e differs from the no-avoidance problem's), far ones are seeded
 /// random configurations.
 #[test]
 fn extended_jacobian_with_obstacle_terms_matches_finite_differences() {
-    for (name, seed) in [("s3d_pose_circle_box", 31u64), ("s3d_moving_sphere", 32)] {
+    for (name, seed) in [("s3d_samples_multi", 33u64), ("s3d_pose_circle_box", 31), ("s3d_moving_sphere", 32)]
+    {
         let file = suite::builtin(name).unwrap();
         let mut with = file.resolve(Some("avoid")).unwrap().build().unwrap();
         let mut without = file.resolve(Some("no_avoid")).unwrap().build().unwrap();
@@ -135,10 +142,14 @@ fn extended_jacobian_with_obstacle_terms_matches_finite_differences() {
             with.problem.objective.begin_sample(&info);
             without.problem.objective.begin_sample(&info);
             let target = Target { position: with.path.position(k, traj.dt), rotation };
-            let (je, fd) = je_and_fd(&with.problem, &target, &q_prev, &q, t);
+            let (je, fd1) = je_and_fd(&with.problem, &target, &q_prev, &q, t, 1e-6);
+            let (_, fd2) = je_and_fd(&with.problem, &target, &q_prev, &q, t, 0.5e-6);
+            // Richardson: (4 D(h/2) − D(h)) / 3 cancels the h² term of the central difference, which
+            // near a barrier (h → 0, steep 1/h terms) alone reaches ~1e-5 relative at h = 1e-6.
+            let fd: Vec<f64> = fd1.iter().zip(&fd2).map(|(a, b)| (4.0 * b - a) / 3.0).collect();
             let e = common::rel_err(&je, &fd);
             worst = worst.max(e);
-            let (je0, _) = je_and_fd(&without.problem, &target, &q_prev, &q, t);
+            let (je0, _) = je_and_fd(&without.problem, &target, &q_prev, &q, t, 1e-6);
             let differs = common::rel_err(&je, &je0) > 1e-6;
             if near {
                 active += usize::from(differs);
