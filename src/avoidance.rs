@@ -66,7 +66,8 @@ pub enum MarginMode {
 
 impl MarginMode {
     /// The surface function and constant shift a constraint uses for `shape` with margin `margin` [m]:
-    /// `h = shift − S_used(X)`. `exact` is the obstacle's true shape (used by
+    /// `h ∝ shift − S_used(X)` (up to a positive factor: r₀² for circles and spheres in the paper
+    /// margin, see [`ObstacleConstraint`]). `exact` is the obstacle's true shape (used by
     /// [`MarginMode::Guaranteed`] only; `None` encloses the offset of the superquadric itself).
     pub fn constraint_surface(
         self,
@@ -78,7 +79,12 @@ impl MarginMode {
             return Err(Error::parameter("margin", margin, "a finite margin d_s >= 0 [m]"));
         }
         Ok(match self {
-            MarginMode::Paper => (*shape, margin * margin),
+            // Circles and spheres use the paper's S = |X − c|² − r₀² (eq. 56), r₀² times the normalised
+            // form: the boundary −r₀² S + d_s² = 0 is S = d_s² / r₀² (eq. 57).
+            MarginMode::Paper => match *shape {
+                Superquadric::Circle { r } | Superquadric::Sphere { r } => (*shape, margin * margin / (r * r)),
+                _ => (*shape, margin * margin),
+            },
             MarginMode::Inflate => (shape.inflated(margin)?, 0.0),
             MarginMode::Guaranteed => {
                 let enclosed = exact.map_or(Enclosed::Itself, Enclosed::Exact);
@@ -150,7 +156,7 @@ impl ObstacleConstraint {
                 Ok(())
             }
         };
-        let (shape_used, shift) = if matches!(kind, ConstraintKind::Euclidean(_))
+        let (shape_used, level) = if matches!(kind, ConstraintKind::Euclidean(_))
             && mode == MarginMode::Guaranteed
         {
             (shape, 0.0)
@@ -163,6 +169,7 @@ impl ObstacleConstraint {
             (MarginMode::Paper, Superquadric::Circle { r } | Superquadric::Sphere { r }) => r * r,
             _ => 1.0,
         };
+        let shift = level * s_scale;
         let mut dp2 = vec![];
         let mut quadric = None;
         match &kind {

@@ -124,6 +124,7 @@ fn check_shape(chain: &Chain, task: Task, shape: Superquadric, kinds: &[Constrai
                         penalty,
                         Arc::new(Static(pose)),
                         &radii,
+                        None,
                     )
                     .unwrap();
                     // Barriers: skip configurations where another point penetrates the obstacle (its
