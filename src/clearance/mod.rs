@@ -42,6 +42,13 @@
 //! parry3d-f64 is built without its `alloc` feature here, so EPA, `ConvexPolyhedron` and
 //! `SharedShape` are unavailable; the depth computation above replaces EPA, and polyhedra are a
 //! brute-force hull (facet planes, edges) behind parry's `SupportMap` trait.
+//!
+//! # Superquadrics themselves
+//!
+//! [`SuperquadricShape`] (also [`ExactShape::superquadric`] and [`superquadric_distance`]) measures
+//! the exact distance to the convex superquadric surface `S = 0` rather than to the true shape it
+//! approximates, through a support map (closed form for separable forms, a 1-D concave search for
+//! tapered ones); see the `superquadric` submodule documentation on [`SuperquadricShape`].
 
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::PointQuery;
@@ -49,7 +56,11 @@ use parry3d_f64::query::details::distance_support_map_support_map;
 use parry3d_f64::shape::{Ball, Cone, Cuboid, Cylinder, Segment, SupportMap};
 
 use crate::error::check_finite;
+use crate::obstacle::superquadric::Superquadric;
 use crate::{Error, Result};
+
+mod superquadric;
+pub use superquadric::{SuperquadricShape, superquadric_distance};
 
 /// Half-height \[m\] of the prisms that model the planar obstacles [`TrueShape::circle`] and
 /// [`TrueShape::rectangle`] (much larger than any planar workspace, so that the shortest way out of a
@@ -340,6 +351,8 @@ enum Inner {
     Cylinder(Cylinder),
     Cone(Cone),
     Polyhedron(Hull),
+    /// A convex superquadric (our local frame; no axis change).
+    Superquadric(Box<SuperquadricShape>),
 }
 
 /// A [`TrueShape`] turned into its parry counterpart once, ready for repeated distance queries.
@@ -372,6 +385,13 @@ impl ExactShape {
         Ok(ExactShape { inner })
     }
 
+    /// The exact shape of a convex superquadric itself (its support map, [`SuperquadricShape`]), so
+    /// that [`ExactShape::signed_distance`] and [`min_clearance`] measure the Euclidean distance to the
+    /// surface `S = 0`. Errors for invalid or non-convex superquadrics.
+    pub fn superquadric(shape: &Superquadric) -> Result<Self> {
+        Ok(ExactShape { inner: Inner::Superquadric(Box::new(SuperquadricShape::new(shape)?)) })
+    }
+
     /// Signed distance \[m\] between `capsule` and this shape placed by `placement`: the minimum
     /// Euclidean distance when apart, minus the penetration depth when overlapping (see the
     /// [module documentation](self)). Never NaN for finite input.
@@ -381,6 +401,7 @@ impl ExactShape {
         let d = match &self.inner {
             // Closed form: distance from the centre to the segment, minus the ball radius.
             Inner::Ball(ball) => norm(closest_on_segment(a, b, [0.0; 3])) - ball.radius,
+            Inner::Superquadric(s) => s.segment_signed_distance(a, b),
             _ => self.segment_signed_distance(a, b),
         };
         d - capsule.radius
@@ -407,6 +428,7 @@ impl ExactShape {
             Inner::Cylinder(s) => s.radius * n[0].hypot(n[2]) + s.half_height * n[1].abs(),
             Inner::Cone(s) => (s.half_height * n[1]).max(-s.half_height * n[1] + s.radius * n[0].hypot(n[2])),
             Inner::Polyhedron(h) => h.support(n),
+            Inner::Superquadric(s) => s.support_value(n),
         }
     }
 
@@ -418,7 +440,7 @@ impl ExactShape {
             Inner::Cuboid(s) => s.project_local_point(vector(p), true),
             Inner::Cylinder(s) => s.project_local_point(vector(p), true),
             Inner::Cone(s) => s.project_local_point(vector(p), true),
-            Inner::Polyhedron(_) => return None,
+            Inner::Polyhedron(_) | Inner::Superquadric(_) => return None,
         };
         if proj.is_inside {
             return None;
@@ -438,6 +460,7 @@ impl ExactShape {
             Inner::Cylinder(s) => distance_support_map_support_map(&id, &segment, s),
             Inner::Cone(s) => distance_support_map_support_map(&id, &segment, s),
             Inner::Polyhedron(s) => distance_support_map_support_map(&id, &segment, s),
+            Inner::Superquadric(s) => return s.segment_signed_distance(a, b),
         };
         // GJK stops at a relative tolerance of about 5e-8 and reports 0 when it fails: polish with
         // exact point projections. Both values are lengths of actual point pairs (upper bounds).
@@ -517,6 +540,9 @@ impl ExactShape {
                     best = best.min(min_on_great_circle(u, &h));
                 }
             }
+            Inner::Superquadric(s) => {
+                best = -s.segment_signed_distance(a, b);
+            }
             Inner::Cone(s) => {
                 // Smooth parts of ∂K: the base (−y), the lateral surface (normals with n_y = sin α, a
                 // small circle), base rim ⊕ segment (normals ⊥ d).
@@ -540,7 +566,7 @@ impl ExactShape {
     /// in `s`, by bisection on the sign of `g′(s) ∝ (p − proj(p))·ab`. `Some(0)` as soon as a probed
     /// point is inside the shape; `None` when the shape has no exact point projection.
     fn polish_separated(&self, a: [f64; 3], ab: [f64; 3]) -> Option<f64> {
-        if matches!(self.inner, Inner::Polyhedron(_)) {
+        if matches!(self.inner, Inner::Polyhedron(_) | Inner::Superquadric(_)) {
             return None;
         }
         let probe = |s: f64| self.outside_point(add_scaled(a, s, ab), ab);
