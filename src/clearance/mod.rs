@@ -48,7 +48,7 @@
 //! [`SuperquadricShape`] (also [`ExactShape::superquadric`] and [`superquadric_distance`]) measures
 //! the exact distance to the convex superquadric surface `S = 0` rather than to the true shape it
 //! approximates, through a support map (closed form for separable forms, a 1-D concave search for
-//! tapered ones); see the `superquadric` submodule documentation on [`SuperquadricShape`].
+//! tapered ones); the mathematics and the accuracy are documented in [`superquadric`].
 
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::PointQuery;
@@ -59,7 +59,7 @@ use crate::error::check_finite;
 use crate::obstacle::superquadric::Superquadric;
 use crate::{Error, Result};
 
-mod superquadric;
+pub mod superquadric;
 pub use superquadric::{SuperquadricShape, superquadric_distance};
 
 /// Half-height \[m\] of the prisms that model the planar obstacles [`TrueShape::circle`] and
