@@ -30,10 +30,13 @@
 //!   the plane). For [`ConstraintKind::ClosestPoint`] this holds for the whole link segment; for
 //!   [`ConstraintKind::Points`] only at the chosen points. `S'` keeps the form and exponents of `S`, so
 //!   it stays smooth. Cost: the free space lost is the region between the offset shape and `S' = 0`;
-//!   for the paper's rectangle (half-extents 0.46 × 0.2 m, power 8, `d_s = 0.2` m), `k = 1.0323`,
-//!   `S'` has semi-axes 0.681 × 0.413 m and area 1.087 m² against 0.970 m² for the exact offset rectangle
-//!   (+12 %; the inflated superquadric has 1.018 m², +5 %, but is not safe; `elude accuracy` measures
-//!   the lost free space per shape). [`ConstraintKind::Euclidean`] is exact already and ignores the mode.
+//!   for the paper's rectangle (half-extents 0.46 × 0.2 m, power 8, `d_s = 0.2` m), `k = 1.0075`
+//!   (certified to 1e-5), semi-axes 0.665 × 0.403 m; the rejected area is 1.046 m² against 1.020 m²
+//!   for the exact offset rectangle (+2.6 %, 2.5 % of the sampled free space lost; Monte Carlo,
+//!   `elude accuracy`); lower powers cost more (power 4: +9 %, power 2: +29 %). `elude accuracy` reports
+//!   the cost per shape; shapes without a true shape (enclosing their own offset) get looser bounds in
+//!   3-D (see the study's `certified_gap`).
+//!   [`ConstraintKind::Euclidean`] is exact already and ignores the mode.
 //!
 //! Link radii are not part of `h` for the point constructions: include them in `d_s` (the paper's
 //! convention); the Euclidean construction adds `r_b` explicitly.
