@@ -14,7 +14,7 @@ fn guaranteed_margin_has_no_false_safe_point() {
         // Points beyond the box grown by d_s cannot be closer than d_s: nothing is lost by the tighter box.
         box_margin_factor: 1.05,
         scatter_points: 0,
-        // Shapes with a parry true shape (19 of 22); the three measured against the superquadric
+        // Shapes with a parry true shape (16 of 19); the three measured against the superquadric
         // itself (dense-sampling distance, slower) are covered at 10^5 points by the reference study.
         cases: StudyConfig::default().cases.into_iter().filter(|c| c.exact.is_some()).collect(),
         ..StudyConfig::default()
