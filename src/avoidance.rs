@@ -274,4 +274,174 @@ impl Term for ObstacleConstraint {
         });
         out
     }
+
+    fn has_derivatives(&self) -> bool {
+        true
+    }
+
+    fn derivatives(
+        &self,
+        ctx: &TermContext<'_, f64>,
+        kin: &crate::chainrule::FrameDerivatives,
+        weight: f64,
+        acc: &mut crate::chainrule::Accumulator<'_>,
+    ) {
+        self.chain_rule(ctx, kin, weight, acc);
+    }
+}
+
+// ---- Fast derivatives (chain rule through the link points) -------------------------------------------
+//
+// Each constraint `hᵢ` depends on one link point (points) or on the two end points of a link
+// (closest point, Euclidean). The penalty is composed by hand, `∇p = p'∇h`,
+// `∇²p = p''∇h∇hᵀ + p'∇²h`, with `p, p', p''` from a second-order dual at `h`; a constraint whose
+// penalty is flat there (`p' = p'' = 0`, e.g. outside the limited penalty's range) costs one `f64`
+// evaluation. `∇_X h`, `∇²_X h` over the 3 or 6 point coordinates come from vector duals, then
+// [`crate::chainrule::Accumulator::add_points`] carries them to `q`.
+
+use crate::chainrule::{Accumulator, FrameDerivatives};
+use crate::scalar::{Dual64, HyperDual64};
+use num_dual::Dual2_64;
+
+/// `(∇h, ∇²h)` (row-major) of `h` at the point coordinates `x`: `N(N+1)/2` hyper-dual evaluations
+/// of the small function `h2` when `hessian`, else `N` dual evaluations of `h1`.
+#[inline]
+fn point_derivatives<const N: usize>(
+    x: &[f64; N],
+    hessian: bool,
+    h2: impl Fn(&[HyperDual64; N]) -> HyperDual64,
+    h1: impl Fn(&[Dual64; N]) -> Dual64,
+    g: &mut [f64],
+    hh: &mut [f64],
+) {
+    if hessian {
+        for a in 0..N {
+            for b in a..N {
+                let xd: [HyperDual64; N] = std::array::from_fn(|c| {
+                    HyperDual64::new(x[c], f64::from(u8::from(c == a)), f64::from(u8::from(c == b)), 0.0)
+                });
+                let v = h2(&xd);
+                hh[a * N + b] = v.eps1eps2;
+                hh[b * N + a] = v.eps1eps2;
+                if a == b {
+                    g[a] = v.eps1;
+                }
+            }
+        }
+    } else {
+        for a in 0..N {
+            let xd: [Dual64; N] = std::array::from_fn(|c| Dual64::new(x[c], f64::from(u8::from(c == a))));
+            g[a] = h1(&xd).eps;
+        }
+    }
+}
+
+impl ObstacleConstraint {
+    /// The fast path of [`Term::derivatives`].
+    fn chain_rule(
+        &self,
+        ctx: &TermContext<'_, f64>,
+        kin: &FrameDerivatives,
+        weight: f64,
+        acc: &mut Accumulator<'_>,
+    ) {
+        let pen = self.penalty;
+        let frames = ctx.frames;
+        let hessian = acc.wants_hessian();
+        let mut g = [0.0; 6];
+        let mut hh = [0.0; 36];
+        // Composes the penalty and adds it; `dim` point coordinates, `g`/`hh` hold ∇h, ∇²h.
+        let compose = |acc: &mut Accumulator<'_>,
+                       points: &[(usize, f64)],
+                       p: &Dual2_64,
+                       g: &mut [f64; 6],
+                       hh: &mut [f64; 36]| {
+            let dim = 3 * points.len();
+            if hessian {
+                for a in 0..dim {
+                    for b in 0..dim {
+                        hh[a * dim + b] = p.v2 * g[a] * g[b] + p.v1 * hh[a * dim + b];
+                    }
+                }
+            }
+            for v in g[..dim].iter_mut() {
+                *v *= p.v1;
+            }
+            acc.add_points(kin, points, &g[..dim], &hh[..dim * dim], weight);
+        };
+        let penalty_at = |h: f64| -> Option<Dual2_64> {
+            let p = pen.apply(Dual2_64::new(h, 1.0, 0.0));
+            if p.v1 == 0.0 && p.v2 == 0.0 { None } else { Some(p) }
+        };
+        match &self.kind {
+            ConstraintKind::Points(points) => {
+                for &(k, l) in points {
+                    let x = link_point(frames, k, l);
+                    let h = self.shift - self.shape.surface(&self.pose.to_local(&x));
+                    acc.value += weight * pen.apply(h);
+                    let Some(p) = penalty_at(h) else { continue };
+                    point_derivatives::<3>(
+                        &x,
+                        hessian,
+                        |x| c::<HyperDual64>(self.shift) - self.shape.surface(&self.pose.to_local(x)),
+                        |x| c::<Dual64>(self.shift) - self.shape.surface(&self.pose.to_local(x)),
+                        &mut g,
+                        &mut hh,
+                    );
+                    compose(acc, &[(k, l)], &p, &mut g, &mut hh);
+                }
+            }
+            ConstraintKind::ClosestPoint(links) => {
+                let Some(q) = &self.base_quadric else { return };
+                for &k in links {
+                    let (a, b) = (frames[k].p, frames[k + 1].p);
+                    let h = self.shift - q.closest_on_segment(&a, &b).1;
+                    acc.value += weight * pen.apply(h);
+                    let Some(p) = penalty_at(h) else { continue };
+                    let x = [a[0], a[1], a[2], b[0], b[1], b[2]];
+                    point_derivatives::<6>(
+                        &x,
+                        hessian,
+                        |x| {
+                            let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+                            c::<HyperDual64>(self.shift) - q.closest_on_segment(&a, &b).1
+                        },
+                        |x| {
+                            let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+                            c::<Dual64>(self.shift) - q.closest_on_segment(&a, &b).1
+                        },
+                        &mut g,
+                        &mut hh,
+                    );
+                    compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh);
+                }
+            }
+            ConstraintKind::Euclidean(links) => {
+                let n0 = self.pose.translation;
+                for (i, &k) in links.iter().enumerate() {
+                    let (a, b) = (frames[k].p, frames[k + 1].p);
+                    let dp2 = self.dp2[i];
+                    let h = dp2 - segment_distance2(&a, &b, &n0);
+                    acc.value += weight * pen.apply(h);
+                    let Some(p) = penalty_at(h) else { continue };
+                    let x = [a[0], a[1], a[2], b[0], b[1], b[2]];
+                    point_derivatives::<6>(
+                        &x,
+                        hessian,
+                        |x| {
+                            let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+                            c::<HyperDual64>(dp2) - segment_distance2(&a, &b, &n0)
+                        },
+                        |x| {
+                            let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+                            c::<Dual64>(dp2) - segment_distance2(&a, &b, &n0)
+                        },
+                        &mut g,
+                        &mut hh,
+                    );
+                    compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh);
+                }
+            }
+        }
+    }
 }

@@ -9,7 +9,18 @@
 //! block of `J_e` is `−∂ε_x/∂q`. `N(q)` is the smooth projected basis of [`crate::nullspace`], with the
 //! reference basis `N₀` held fixed during a sample.
 //!
-//! Derivatives are exact, by forward-mode automatic differentiation over the kernels written once:
+//! Derivatives are exact, by one of two paths ([`Derivatives`]):
+//!
+//! **Chain rule (default, [`Extended::first_order`], [`Extended::full`]).** One `f64` forward pass
+//! and the exact frame derivatives of [`crate::chainrule`] (`O(n²)`): the position rows of
+//! `∂ε_x/∂q = −∂p_tip/∂q` and `∂²ε_x/∂qᵢ∂q_k = −∂²p_tip/∂qᵢ∂q_k` in closed form; the orientation rows by
+//! evaluating the rotation-vector error once per direction (pair) on dual (hyper-dual) numbers whose
+//! parts are `R`, `∂R/∂qᵢ`, `∂R/∂q_k`, `∂²R/∂qᵢ∂q_k`; `φₑ` and its derivatives from the terms' fast
+//! paths ([`crate::objective::Term::derivatives`]), and for terms without one by automatic
+//! differentiation on dual frames built from the same exact derivatives (no repeated kinematics).
+//!
+//! **Automatic differentiation (the reference, [`Extended::first_order_ad`], [`Extended::full_ad`]).**
+//! Forward mode over the kernels written once:
 //! * first order (`∂ε_x/∂q`, `∇φₑ`): `n` passes on [`Dual64`], seeded along each joint;
 //! * `J_e`: `n(n+1)/2` passes on [`HyperDual64`], seeded along joints `i ≤ k`, give `∂²ε_x/∂qᵢ∂q_k`
 //!   and `∇²φₑ`; then, for each column `k`, the optimality term is evaluated once more on [`Dual64`]
@@ -21,11 +32,12 @@
 use nalgebra::DMatrix;
 
 use crate::chain::Chain;
+use crate::chainrule::{Accumulator, FrameDerivatives, MAX_POINTS};
 use crate::kinematics::{Frame, forward};
 use crate::nullspace::{RankDeficient, reduced_gradient};
 use crate::objective::{EvalScalar, Objective, TermContext};
-use crate::scalar::{Dual64, HyperDual64};
-use crate::task::{Target, Task};
+use crate::scalar::{Dual64, HyperDual64, Mat3};
+use crate::task::{Target, Task, orientation_error};
 
 /// The model a solver works on: the robot, the task and the objective.
 #[derive(Debug)]
@@ -69,11 +81,24 @@ pub struct EvalContext<'a> {
     pub t: f64,
 }
 
+/// How [`Extended`] differentiates: a closed set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Derivatives {
+    /// Exact chain rule through the kinematics, terms' fast paths (the default).
+    #[default]
+    ChainRule,
+    /// Forward-mode automatic differentiation of the whole kinematics and objective (the reference).
+    Automatic,
+}
+
 /// Workspace and results of evaluating `F` and `J_e`.
 #[derive(Debug, Clone)]
 pub struct Extended {
     n: usize,
     m: usize,
+    mode: Derivatives,
+    kin: FrameDerivatives,
+    acc_scratch: Vec<f64>,
     qd: Vec<Dual64>,
     frames_d: Vec<Frame<Dual64>>,
     qh: Vec<HyperDual64>,
@@ -104,6 +129,9 @@ impl Extended {
         Extended {
             n,
             m,
+            mode: Derivatives::default(),
+            kin: FrameDerivatives::new(n),
+            acc_scratch: vec![0.0; 3 * MAX_POINTS * n.max(1)],
             qd: vec![Dual64::from(0.0); n],
             frames_d: vec![Frame::default(); n + 1],
             qh: vec![HyperDual64::from(0.0); n],
@@ -123,9 +151,26 @@ impl Extended {
         }
     }
 
+    /// Chooses how the default entry points [`Extended::first_order`], [`Extended::value`] and
+    /// [`Extended::full`] differentiate.
+    pub fn set_derivatives(&mut self, mode: Derivatives) {
+        self.mode = mode;
+    }
+
+    /// How the default entry points differentiate.
+    pub fn derivatives(&self) -> Derivatives {
+        self.mode
+    }
+
     /// The task Jacobian `∂ε_x/∂q` (m × n, column-major) of the last evaluation.
     pub fn task_jacobian(&self) -> &[f64] {
         &self.jac
+    }
+
+    /// The task second derivatives `∂²ε_x/∂qᵢ∂q_k` at `[(i·n + k)·m + a]` of the last
+    /// [`Extended::full`] evaluation.
+    pub fn task_second_derivatives(&self) -> &[f64] {
+        &self.d2
     }
 
     /// The gradient `∇φₑ` of the last evaluation.
@@ -138,9 +183,73 @@ impl Extended {
         &self.hess
     }
 
-    /// First-order pass: the task residual `ε_x`, `∂ε_x/∂q`, `φₑ` and `∇φₑ` at `q` (`n` dual passes).
-    /// Does not touch `N₀`; follow with [`Extended::finish_value`].
+    /// First-order pass: the task residual `ε_x`, `∂ε_x/∂q`, `φₑ` and `∇φₑ` at `q`, by the path
+    /// [`Extended::set_derivatives`] chose. Does not touch `N₀`; follow with [`Extended::finish_value`].
     pub fn first_order(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
+        match self.mode {
+            Derivatives::ChainRule => self.first_order_chain(problem, ctx, q),
+            Derivatives::Automatic => self.first_order_ad(problem, ctx, q),
+        }
+    }
+
+    /// [`Extended::first_order`] by the chain rule.
+    pub fn first_order_chain(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
+        let (n, m) = (self.n, self.m);
+        self.kin.compute(&problem.chain, q);
+        let tip = self.kin.frames()[n];
+        let mut e = [0.0; 6];
+        problem.task.residual(ctx.target, &tip, &mut e[..m]);
+        self.residual[..m].copy_from_slice(&e[..m]);
+        let mp = m.min(3);
+        for j in 0..n {
+            let d = self.kin.dp(n, j);
+            for a in 0..mp {
+                self.jac[a + m * j] = -d[a];
+            }
+            if problem.task == Task::Pose {
+                let dr = self.kin.dr(n, j);
+                let r: Mat3<Dual64> =
+                    std::array::from_fn(|a| std::array::from_fn(|b| Dual64::new(tip.r[a][b], dr[a][b])));
+                let o = orientation_error(&ctx.target.rotation, &r);
+                for a in 0..3 {
+                    self.jac[3 + a + m * j] = o[a].eps;
+                }
+            }
+        }
+        self.grad.fill(0.0);
+        let tc =
+            TermContext { q, frames: self.kin.frames(), q_prev: ctx.q_prev, t: ctx.t, chain: &problem.chain };
+        let mut acc =
+            Accumulator { value: 0.0, grad: &mut self.grad, hess: &mut [], scratch: &mut self.acc_scratch };
+        problem.objective.accumulate(&tc, &self.kin, &mut acc);
+        self.phi = acc.value;
+        if problem.objective.needs_automatic() {
+            for j in 0..n {
+                for (i, qi) in self.qd.iter_mut().enumerate() {
+                    *qi = Dual64::new(q[i], if i == j { 1.0 } else { 0.0 });
+                }
+                for f in 0..=n {
+                    self.frames_d[f] = self.kin.dual_frame(f, j);
+                }
+                let tc = TermContext {
+                    q: &self.qd,
+                    frames: &self.frames_d,
+                    q_prev: ctx.q_prev,
+                    t: ctx.t,
+                    chain: &problem.chain,
+                };
+                let v = problem.objective.value_automatic(&tc);
+                self.grad[j] += v.eps;
+                if j == 0 {
+                    self.phi += v.re;
+                }
+            }
+        }
+    }
+
+    /// [`Extended::first_order`] by automatic differentiation (`n` dual passes of the kinematics and
+    /// the objective): the reference.
+    pub fn first_order_ad(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
         let (n, m) = (self.n, self.m);
         let mut eps = [Dual64::from(0.0); 6];
         for i in 0..n {
@@ -185,8 +294,122 @@ impl Extended {
         self.finish_value(n0)
     }
 
-    /// `ε` and `J_e` at `q` (hyper-dual passes).
+    /// `ε` and `J_e` at `q`, by the path [`Extended::set_derivatives`] chose.
     pub fn full(
+        &mut self,
+        problem: &Problem,
+        ctx: &EvalContext<'_>,
+        n0: &DMatrix<f64>,
+        q: &[f64],
+    ) -> Result<(), RankDeficient> {
+        match self.mode {
+            Derivatives::ChainRule => self.full_chain(problem, ctx, n0, q),
+            Derivatives::Automatic => self.full_ad(problem, ctx, n0, q),
+        }
+    }
+
+    /// [`Extended::full`] by the chain rule.
+    pub fn full_chain(
+        &mut self,
+        problem: &Problem,
+        ctx: &EvalContext<'_>,
+        n0: &DMatrix<f64>,
+        q: &[f64],
+    ) -> Result<(), RankDeficient> {
+        let (n, m) = (self.n, self.m);
+        self.kin.compute(&problem.chain, q);
+        let tip = self.kin.frames()[n];
+        let mut e = [0.0; 6];
+        problem.task.residual(ctx.target, &tip, &mut e[..m]);
+        self.residual[..m].copy_from_slice(&e[..m]);
+        let mp = m.min(3);
+        for i in 0..n {
+            let d = self.kin.dp(n, i);
+            for a in 0..mp {
+                self.jac[a + m * i] = -d[a];
+            }
+            for k in i..n {
+                let d2 = self.kin.d2p(n, i, k);
+                for a in 0..mp {
+                    self.d2[(i * n + k) * m + a] = -d2[a];
+                    self.d2[(k * n + i) * m + a] = -d2[a];
+                }
+            }
+        }
+        if problem.task == Task::Pose {
+            for i in 0..n {
+                let ri = self.kin.dr(n, i);
+                for k in i..n {
+                    let rk = self.kin.dr(n, k);
+                    let rik = self.kin.d2r(n, i, k);
+                    let r: Mat3<HyperDual64> = std::array::from_fn(|a| {
+                        std::array::from_fn(|b| HyperDual64::new(tip.r[a][b], ri[a][b], rk[a][b], rik[a][b]))
+                    });
+                    let o = orientation_error(&ctx.target.rotation, &r);
+                    for a in 0..3 {
+                        self.d2[(i * n + k) * m + 3 + a] = o[a].eps1eps2;
+                        self.d2[(k * n + i) * m + 3 + a] = o[a].eps1eps2;
+                    }
+                    if i == k {
+                        for a in 0..3 {
+                            self.jac[3 + a + m * i] = o[a].eps1;
+                        }
+                    }
+                }
+            }
+        }
+        self.grad.fill(0.0);
+        self.hess.fill(0.0);
+        let tc =
+            TermContext { q, frames: self.kin.frames(), q_prev: ctx.q_prev, t: ctx.t, chain: &problem.chain };
+        let mut acc = Accumulator {
+            value: 0.0,
+            grad: &mut self.grad,
+            hess: &mut self.hess,
+            scratch: &mut self.acc_scratch,
+        };
+        problem.objective.accumulate(&tc, &self.kin, &mut acc);
+        self.phi = acc.value;
+        if problem.objective.needs_automatic() {
+            for i in 0..n {
+                for k in i..n {
+                    for (j, qj) in self.qh.iter_mut().enumerate() {
+                        let e1 = if j == i { 1.0 } else { 0.0 };
+                        let e2 = if j == k { 1.0 } else { 0.0 };
+                        *qj = HyperDual64::new(q[j], e1, e2, 0.0);
+                    }
+                    for f in 0..=n {
+                        self.frames_h[f] = self.kin.hyper_frame(f, i, k);
+                    }
+                    let tc = TermContext {
+                        q: &self.qh,
+                        frames: &self.frames_h,
+                        q_prev: ctx.q_prev,
+                        t: ctx.t,
+                        chain: &problem.chain,
+                    };
+                    let v = problem.objective.value_automatic(&tc);
+                    self.hess[i + n * k] += v.eps1eps2;
+                    if i == k {
+                        self.grad[i] += v.eps1;
+                    }
+                    if i == 0 && k == 0 {
+                        self.phi += v.re;
+                    }
+                }
+            }
+        }
+        for k in 0..n {
+            for i in k + 1..n {
+                self.hess[i + n * k] = self.hess[k + n * i];
+            }
+        }
+        self.assemble(n0)
+    }
+
+    /// [`Extended::full`] by automatic differentiation (`n(n+1)/2` hyper-dual passes of the
+    /// kinematics and the objective): the reference.
+    pub fn full_ad(
         &mut self,
         problem: &Problem,
         ctx: &EvalContext<'_>,
@@ -225,6 +448,13 @@ impl Extended {
                 }
             }
         }
+        self.assemble(n0)
+    }
+
+    /// Completes `ε` and fills `J_e` from `∂ε_x/∂q`, `∂²ε_x/∂q²`, `∇φₑ`, `∇²φₑ`: per column `k`, the
+    /// optimality term on duals whose parts are the derivatives along `q_k`.
+    fn assemble(&mut self, n0: &DMatrix<f64>) -> Result<(), RankDeficient> {
+        let (n, m) = (self.n, self.m);
         self.finish_value(n0)?;
         for k in 0..n {
             for a in 0..m {

@@ -8,6 +8,7 @@
 
 pub mod avoidance;
 pub mod chain;
+pub mod chainrule;
 pub mod error;
 pub mod extended;
 pub mod figures;

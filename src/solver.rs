@@ -16,7 +16,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::extended::{EvalContext, Extended, Problem};
+use crate::extended::{Derivatives, EvalContext, Extended, Problem};
 use crate::linalg::{LuSolver, null_space};
 use crate::nullspace::carry;
 use crate::objective::SampleInfo;
@@ -180,6 +180,12 @@ impl Solver {
     /// The workspace of the last evaluation (residual, `J_e`, gradients).
     pub fn extended(&self) -> &Extended {
         &self.ext
+    }
+
+    /// Chooses how `F` and `J_e` are differentiated (default: the exact chain rule; the automatic
+    /// path is the reference, see [`crate::extended`]).
+    pub fn set_derivatives(&mut self, mode: Derivatives) {
+        self.ext.set_derivatives(mode);
     }
 
     fn refresh_basis(&mut self, m: usize) -> crate::Result<()> {

@@ -1,9 +1,10 @@
 //! Minimum joint displacement between samples (paper eq. 47, with the square the paper omits):
 //! `φ(q) = ½ Σᵢ μᵢ (qᵢ − qᵢ(k−1))²`, `k` the path sample (not the iteration).
 //!
-//! It depends on the previous sample, so it is not repeatable on closed paths.
+//! It depends on the previous sample, so it is not repeatable on closed paths. Fast path in closed form:
+//! `∂φ/∂qᵢ = μᵢ (qᵢ − qᵢ(k−1))`, `∂²φ/∂qᵢ² = μᵢ`.
 
-use super::{Term, TermContext, check_weights};
+use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
 use crate::scalar::{Scalar, c};
 
 /// `½ Σ μᵢ (qᵢ − qᵢ(k−1))²` [rad²].
@@ -37,5 +38,24 @@ impl Term for MinDisplacement {
             s += d * d * (0.5 * mu);
         }
         s
+    }
+
+    fn has_derivatives(&self) -> bool {
+        true
+    }
+
+    /// Closed form: see the module docs.
+    fn derivatives(
+        &self,
+        ctx: &TermContext<'_, f64>,
+        _kin: &FrameDerivatives,
+        weight: f64,
+        acc: &mut Accumulator<'_>,
+    ) {
+        for (i, &mu) in self.mu.iter().enumerate() {
+            let d = ctx.q[i] - ctx.q_prev[i];
+            acc.value += weight * 0.5 * mu * d * d;
+            acc.add_joint(i, weight, mu * d, mu);
+        }
     }
 }

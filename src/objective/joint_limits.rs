@@ -1,8 +1,10 @@
 //! Joint-limit avoidance (Liégeois): `φ(q) = ½ Σᵢ wᵢ ((qᵢ − q̄ᵢ) / (q_maxᵢ − q_minᵢ))²`, with `q̄` the
 //! middle of each joint's range. Dimensionless; smallest at mid-range. Joints without limits
 //! (continuous) use `[−π, π]`, see [`crate::joint::Joint::range`].
+//! Fast path in closed form, with `sᵢ = 1/(q_maxᵢ − q_minᵢ)`: `∂φ/∂qᵢ = wᵢ sᵢ² (qᵢ − q̄ᵢ)`,
+//! `∂²φ/∂qᵢ² = wᵢ sᵢ²`.
 
-use super::{Term, TermContext, check_weights};
+use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
 use crate::chain::Chain;
 use crate::scalar::{Scalar, c};
 
@@ -48,5 +50,25 @@ impl Term for JointLimits {
             s += d * d * (0.5 * self.weights[i]);
         }
         s
+    }
+
+    fn has_derivatives(&self) -> bool {
+        true
+    }
+
+    /// Closed form: see the module docs.
+    fn derivatives(
+        &self,
+        ctx: &TermContext<'_, f64>,
+        _kin: &FrameDerivatives,
+        weight: f64,
+        acc: &mut Accumulator<'_>,
+    ) {
+        for i in 0..self.weights.len() {
+            let (w, s) = (self.weights[i], self.inv_range[i]);
+            let d = ctx.q[i] - self.mid[i];
+            acc.value += weight * 0.5 * w * (d * s) * (d * s);
+            acc.add_joint(i, weight, w * s * s * d, w * s * s);
+        }
     }
 }

@@ -7,7 +7,15 @@
 //! sample's solution and the sample time, so terms may depend on link positions and on time.
 //!
 //! [`Term`] has a generic method and so is not object-safe; [`DynTerm`] is its object-safe face,
-//! implemented for every `Term` with one method per scalar the solver uses. Built-in terms:
+//! implemented for every `Term` with one method per scalar the solver uses.
+//!
+//! **Fast path (optional).** A term may also give its weighted value, gradient and Hessian directly
+//! through [`Term::derivatives`] (and say so with [`Term::has_derivatives`]), from the exact frame
+//! derivatives of [`crate::chainrule`]: a function of `q` alone in closed form, or a function of a few
+//! link points by the chain rule `∇_q φ = J_Xᵀ ∇_X φ`, `∇²_q φ = J_Xᵀ ∇²_X φ J_X + Σ ∂φ/∂x_a ∇²_q x_a`
+//! ([`Accumulator::add_points`]). Terms that do not (the default, e.g. user terms) are differentiated
+//! by automatic differentiation of [`Term::value`], as before; the automatic path stays available for
+//! every term as the reference ([`crate::extended::Extended::full_ad`]). Built-in terms:
 //! [`MinDisplacement`] (eq. 47), [`Posture`], [`JointLimits`]; obstacle constraints live in
 //! [`crate::avoidance`].
 
@@ -18,6 +26,8 @@ mod posture;
 pub use displacement::MinDisplacement;
 pub use joint_limits::JointLimits;
 pub use posture::Posture;
+
+pub use crate::chainrule::{Accumulator, FrameDerivatives};
 
 use crate::chain::Chain;
 use crate::kinematics::Frame;
@@ -75,6 +85,25 @@ pub trait Term: Send + Sync + std::fmt::Debug {
     fn check(&self, _ctx: &TermContext<'_, f64>) -> ConstraintCheck {
         ConstraintCheck::default()
     }
+
+    /// Whether [`Term::derivatives`] is implemented (default: no; the term is then differentiated
+    /// automatically through [`Term::value`]).
+    fn has_derivatives(&self) -> bool {
+        false
+    }
+
+    /// The fast path: adds `weight · φ` to `acc.value`, `weight · ∇φ` to `acc.grad` and, when
+    /// [`Accumulator::wants_hessian`], `weight · ∇²φ` to the upper triangle of `acc.hess`, at the
+    /// configuration of `ctx` whose exact frame derivatives are `kin`. Called only when
+    /// [`Term::has_derivatives`] is true; must agree with the derivatives of [`Term::value`].
+    fn derivatives(
+        &self,
+        _ctx: &TermContext<'_, f64>,
+        _kin: &FrameDerivatives,
+        _weight: f64,
+        _acc: &mut Accumulator<'_>,
+    ) {
+    }
 }
 
 /// The object-safe face of a [`Term`], implemented for every `Term`.
@@ -91,6 +120,16 @@ pub trait DynTerm: Send + Sync + std::fmt::Debug {
     fn begin_sample(&mut self, sample: &SampleInfo<'_>);
     /// See [`Term::check`].
     fn check(&self, ctx: &TermContext<'_, f64>) -> ConstraintCheck;
+    /// See [`Term::has_derivatives`].
+    fn has_derivatives(&self) -> bool;
+    /// See [`Term::derivatives`].
+    fn derivatives(
+        &self,
+        ctx: &TermContext<'_, f64>,
+        kin: &FrameDerivatives,
+        weight: f64,
+        acc: &mut Accumulator<'_>,
+    );
 }
 
 impl<X: Term> DynTerm for X {
@@ -111,6 +150,18 @@ impl<X: Term> DynTerm for X {
     }
     fn check(&self, ctx: &TermContext<'_, f64>) -> ConstraintCheck {
         Term::check(self, ctx)
+    }
+    fn has_derivatives(&self) -> bool {
+        Term::has_derivatives(self)
+    }
+    fn derivatives(
+        &self,
+        ctx: &TermContext<'_, f64>,
+        kin: &FrameDerivatives,
+        weight: f64,
+        acc: &mut Accumulator<'_>,
+    ) {
+        Term::derivatives(self, ctx, kin, weight, acc)
     }
 }
 
@@ -193,6 +244,33 @@ impl Objective {
             }
         }
         s
+    }
+
+    /// `φₑ` over the terms without a fast path only (those [`Objective::accumulate`] skips).
+    #[inline]
+    pub fn value_automatic<T: EvalScalar>(&self, ctx: &TermContext<'_, T>) -> T {
+        let mut s = T::zero();
+        for wt in &self.terms {
+            if wt.weight != 0.0 && !wt.term.has_derivatives() {
+                s += T::eval(wt.term.as_ref(), ctx) * wt.weight;
+            }
+        }
+        s
+    }
+
+    /// Whether some weighted term has no fast path (and needs automatic differentiation).
+    pub fn needs_automatic(&self) -> bool {
+        self.terms.iter().any(|wt| wt.weight != 0.0 && !wt.term.has_derivatives())
+    }
+
+    /// Adds the weighted fast-path derivatives of every term that has them ([`Term::derivatives`]).
+    #[inline]
+    pub fn accumulate(&self, ctx: &TermContext<'_, f64>, kin: &FrameDerivatives, acc: &mut Accumulator<'_>) {
+        for wt in &self.terms {
+            if wt.weight != 0.0 && wt.term.has_derivatives() {
+                wt.term.derivatives(ctx, kin, wt.weight, acc);
+            }
+        }
     }
 
     /// Forwards [`Term::begin_sample`] to every term.

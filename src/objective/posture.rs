@@ -1,7 +1,8 @@
 //! Posture: `φ(q) = ½ Σᵢ wᵢ (qᵢ − q_restᵢ)²`. It depends on `q` alone, so the extended-Jacobian
-//! method is repeatable with it on closed paths.
+//! method is repeatable with it on closed paths. Fast path in closed form:
+//! `∂φ/∂qᵢ = wᵢ (qᵢ − q_restᵢ)`, `∂²φ/∂qᵢ² = wᵢ`.
 
-use super::{Term, TermContext, check_weights};
+use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
 use crate::scalar::{Scalar, c};
 
 /// `½ Σ wᵢ (qᵢ − q_restᵢ)²` [rad²].
@@ -32,5 +33,24 @@ impl Term for Posture {
             s += d * d * (0.5 * w);
         }
         s
+    }
+
+    fn has_derivatives(&self) -> bool {
+        true
+    }
+
+    /// Closed form: see the module docs.
+    fn derivatives(
+        &self,
+        ctx: &TermContext<'_, f64>,
+        _kin: &FrameDerivatives,
+        weight: f64,
+        acc: &mut Accumulator<'_>,
+    ) {
+        for (i, (&w, &r)) in self.weights.iter().zip(&self.rest).enumerate() {
+            let d = ctx.q[i] - r;
+            acc.value += weight * 0.5 * w * d * d;
+            acc.add_joint(i, weight, w * d, w);
+        }
     }
 }

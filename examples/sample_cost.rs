@@ -1,0 +1,38 @@
+//! Per-sample cost probe for profiling (callgrind, perf): runs a built-in scenario variant or a
+//! scenario file and prints the mean solve time per sample and the iteration total.
+//!
+//! `cargo run --release --example sample_cost -- s61_euclid_limited avoid [repeats]`
+//! `cargo run --release --example sample_cost -- path/to/file.toml [variant] [repeats]`
+
+use elude::scenario::ScenarioFile;
+use elude::tracker::Tracker;
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let name = args.first().map(String::as_str).unwrap_or("s61_euclid_limited");
+    let variant = args.get(1).map(String::as_str).filter(|v| *v != "-");
+    let repeats: usize = args.get(2).map(|r| r.parse()).transpose()?.unwrap_or(1);
+    let file = if name.ends_with(".toml") {
+        ScenarioFile::load(std::path::Path::new(name))?
+    } else {
+        elude::suite::builtin(name)?
+    };
+    let scenario = file.resolve(variant)?;
+    let (mut samples, mut iterations, mut micros) = (0usize, 0usize, 0.0f64);
+    for _ in 0..repeats {
+        let built = scenario.build()?;
+        let mut t =
+            Tracker::new(built.problem, built.settings, built.path, built.dt, &built.q0, built.rotation)?;
+        while let Some(s) = t.step() {
+            samples += 1;
+            iterations += s.report.map_or(0, |r| r.iterations);
+            micros += s.micros;
+        }
+    }
+    println!(
+        "{name} {}: {samples} samples, {iterations} iterations, {:.3} us/sample",
+        variant.unwrap_or("base"),
+        micros / samples as f64
+    );
+    Ok(())
+}

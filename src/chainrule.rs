@@ -1,0 +1,290 @@
+//! Exact first and second partial derivatives of the joint frames with respect to `q`, by the chain
+//! rule through the kinematics (the fast alternative to nested dual numbers).
+//!
+//! With the frames of [`crate::kinematics`] at `q` (base frame), joint `j` has the base-frame unit axis
+//! `w_j = R_j a_j` (`R_j` the joint's frame rotation; for a revolute joint `Rot(a_j, q_j) a_j = a_j`) and
+//! the point `o_j = p_j` on its axis. Joint `j` moves frames `f ≥ j` (frame `n` is the tip) rigidly:
+//!
+//! ```text
+//! ∂p_f/∂q_j = w_j × (p_f − o_j)   (revolute)      ∂p_f/∂q_j = w_j   (prismatic)      (j ≤ f; 0 otherwise)
+//! ∂R_f/∂q_j = [w_j]× R_f          (revolute)      ∂R_f/∂q_j = 0     (prismatic)
+//! ```
+//!
+//! Joint `i ≤ j` moves the axis of joint `j` and the frame together, so a free vector `v` carried by the
+//! subchain obeys `∂v/∂q_i = w_i × v` (revolute `i`; prismatic `i` translates and leaves it unchanged).
+//! Hence, for `i ≤ j ≤ f` (symmetric in `i, j`; zero when `max(i, j) > f`):
+//!
+//! ```text
+//! ∂²p_f/∂q_i∂q_j = w_i × ∂p_f/∂q_j                       (revolute i; 0 for prismatic i)
+//! ∂²R_f/∂q_i∂q_j = [w_i]× [w_j]× R_f                      (both revolute; 0 otherwise)
+//! ```
+//!
+//! (for `i = j` revolute this is `[w_j]×² R_f`; for `i < j` it follows from `∂w_j/∂q_i = w_i × w_j` and
+//! `[a × b]× = [a]×[b]× − [b]×[a]×`.)
+//!
+//! A point on link `k`, `x = (1 − λ) p_k + λ p_{k+1}`, has the Jacobian columns
+//! `J_x,j = (1 − λ) ∂p_k/∂q_j + λ ∂p_{k+1}/∂q_j`, and for `i ≤ j` the curvature
+//! `∂²x/∂q_i∂q_j = w_i × J_x,j` (revolute `i`). A function `φ(X)` of stacked link points `X` therefore has
+//!
+//! ```text
+//! ∇_q φ  = J_Xᵀ ∇_X φ
+//! ∇²_q φ = J_Xᵀ ∇²_X φ J_X + Σ_points  [ (g_x × w_i) · J_x,j ]_{i ≤ j, symmetrised}     (g_x = ∂φ/∂x)
+//! ```
+//!
+//! which [`Accumulator::add_points`] evaluates in `O(n²)` per term; the small derivatives `∇_X φ`,
+//! `∇²_X φ` come from automatic differentiation over the few point coordinates. Everything here is
+//! `f64`; the whole set is computed once per evaluation in `O(n²)`.
+
+use crate::chain::Chain;
+use crate::kinematics::{Frame, forward};
+use crate::scalar::{Dual64, HyperDual64, Mat3, Vec3, cross};
+
+/// The frames at `q` and their exact partial derivatives (see the module docs).
+#[derive(Debug, Clone)]
+pub struct FrameDerivatives {
+    n: usize,
+    frames: Vec<Frame<f64>>,
+    axes: Vec<Vec3<f64>>,
+    revolute: Vec<bool>,
+    /// `∂p_f/∂q_j` at `[f · n + j]`, `f = 0 … n`.
+    jp: Vec<Vec3<f64>>,
+}
+
+impl FrameDerivatives {
+    /// Buffers for a chain of `n` joints.
+    pub fn new(n: usize) -> Self {
+        FrameDerivatives {
+            n,
+            frames: vec![Frame::default(); n + 1],
+            axes: vec![[0.0; 3]; n],
+            revolute: vec![true; n],
+            jp: vec![[0.0; 3]; (n + 1) * n],
+        }
+    }
+
+    /// Computes the frames and first partials at `q` (`q.len() == chain.dof()`, sizes as in [`Self::new`]).
+    pub fn compute(&mut self, chain: &Chain, q: &[f64]) {
+        let n = self.n;
+        forward(chain, q, &mut self.frames);
+        for (j, seg) in chain.segments().iter().enumerate() {
+            let r = &self.frames[j].r;
+            let a = seg.axis;
+            self.axes[j] = std::array::from_fn(|i| r[i][0] * a[0] + r[i][1] * a[1] + r[i][2] * a[2]);
+            self.revolute[j] = !seg.prismatic;
+        }
+        for f in 0..=n {
+            let pf = self.frames[f].p;
+            for j in 0..n {
+                self.jp[f * n + j] = if j > f {
+                    [0.0; 3]
+                } else if self.revolute[j] {
+                    let o = self.frames[j].p;
+                    cross(&self.axes[j], &[pf[0] - o[0], pf[1] - o[1], pf[2] - o[2]])
+                } else {
+                    self.axes[j]
+                };
+            }
+        }
+    }
+
+    /// The number of joints `n`.
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// The frames at `q` (`n + 1`, the tip last).
+    pub fn frames(&self) -> &[Frame<f64>] {
+        &self.frames
+    }
+
+    /// The base-frame unit axis `w_j` of joint `j`.
+    pub fn axis(&self, j: usize) -> Vec3<f64> {
+        self.axes[j]
+    }
+
+    /// Whether joint `j` rotates.
+    pub fn is_revolute(&self, j: usize) -> bool {
+        self.revolute[j]
+    }
+
+    /// `∂p_f/∂q_j`.
+    #[inline]
+    pub fn dp(&self, f: usize, j: usize) -> Vec3<f64> {
+        self.jp[f * self.n + j]
+    }
+
+    /// `∂²p_f/∂q_i∂q_j`.
+    #[inline]
+    pub fn d2p(&self, f: usize, i: usize, j: usize) -> Vec3<f64> {
+        let (a, b) = if i <= j { (i, j) } else { (j, i) };
+        if b > f || !self.revolute[a] { [0.0; 3] } else { cross(&self.axes[a], &self.dp(f, b)) }
+    }
+
+    /// `∂R_f/∂q_j`.
+    #[inline]
+    pub fn dr(&self, f: usize, j: usize) -> Mat3<f64> {
+        if j > f || !self.revolute[j] {
+            return [[0.0; 3]; 3];
+        }
+        skew_mul(&self.axes[j], &self.frames[f].r)
+    }
+
+    /// `∂²R_f/∂q_i∂q_j`.
+    #[inline]
+    pub fn d2r(&self, f: usize, i: usize, j: usize) -> Mat3<f64> {
+        let (a, b) = if i <= j { (i, j) } else { (j, i) };
+        if b > f || !self.revolute[a] || !self.revolute[b] {
+            return [[0.0; 3]; 3];
+        }
+        skew_mul(&self.axes[a], &skew_mul(&self.axes[b], &self.frames[f].r))
+    }
+
+    /// The number of leading joints that move the point at fraction `lambda` of link `k`.
+    #[inline]
+    fn support(&self, k: usize, lambda: f64) -> usize {
+        if lambda == 0.0 { (k + 1).min(self.n) } else { (k + 2).min(self.n) }
+    }
+
+    /// `J_x,j` of the point at fraction `lambda` of link `k`.
+    #[inline]
+    pub fn point_dp(&self, k: usize, lambda: f64, j: usize) -> Vec3<f64> {
+        let a = self.dp(k, j);
+        if lambda == 0.0 {
+            return a;
+        }
+        let b = self.dp(k + 1, j);
+        let l = lambda;
+        [a[0] + l * (b[0] - a[0]), a[1] + l * (b[1] - a[1]), a[2] + l * (b[2] - a[2])]
+    }
+
+    /// Frame `f` on first-order duals along joint `j`.
+    pub fn dual_frame(&self, f: usize, j: usize) -> Frame<Dual64> {
+        let fr = &self.frames[f];
+        let dp = self.dp(f, j);
+        let dr = self.dr(f, j);
+        Frame {
+            r: std::array::from_fn(|a| std::array::from_fn(|b| Dual64::new(fr.r[a][b], dr[a][b]))),
+            p: std::array::from_fn(|a| Dual64::new(fr.p[a], dp[a])),
+        }
+    }
+
+    /// Frame `f` on hyper-duals along joints `i` (ε₁) and `k` (ε₂).
+    pub fn hyper_frame(&self, f: usize, i: usize, k: usize) -> Frame<HyperDual64> {
+        let fr = &self.frames[f];
+        let (pi, pk, pik) = (self.dp(f, i), self.dp(f, k), self.d2p(f, i, k));
+        let (ri, rk, rik) = (self.dr(f, i), self.dr(f, k), self.d2r(f, i, k));
+        Frame {
+            r: std::array::from_fn(|a| {
+                std::array::from_fn(|b| HyperDual64::new(fr.r[a][b], ri[a][b], rk[a][b], rik[a][b]))
+            }),
+            p: std::array::from_fn(|a| HyperDual64::new(fr.p[a], pi[a], pk[a], pik[a])),
+        }
+    }
+}
+
+/// `[w]× M`: the cross product of `w` with every column of `M`.
+#[inline]
+fn skew_mul(w: &Vec3<f64>, m: &Mat3<f64>) -> Mat3<f64> {
+    let mut out = [[0.0; 3]; 3];
+    for c in 0..3 {
+        let col = [m[0][c], m[1][c], m[2][c]];
+        let x = cross(w, &col);
+        for r in 0..3 {
+            out[r][c] = x[r];
+        }
+    }
+    out
+}
+
+/// Largest number of link points a single [`Accumulator::add_points`] call takes.
+pub const MAX_POINTS: usize = 4;
+
+/// Where fast objective terms add their weighted value, gradient and Hessian.
+///
+/// The Hessian, when requested, is accumulated in its **upper triangle** (`i ≤ j`, column-major
+/// `hess[i + n·j]`); the caller mirrors it. `scratch` holds `3 · MAX_POINTS · n` numbers.
+#[derive(Debug)]
+pub struct Accumulator<'a> {
+    /// `Σ wᵢ φᵢ` so far.
+    pub value: f64,
+    /// `Σ wᵢ ∇φᵢ` so far (length n).
+    pub grad: &'a mut [f64],
+    /// `Σ wᵢ ∇²φᵢ` so far, upper triangle, or empty when only first order is wanted.
+    pub hess: &'a mut [f64],
+    pub(crate) scratch: &'a mut [f64],
+}
+
+impl Accumulator<'_> {
+    /// Whether the Hessian is wanted.
+    #[inline]
+    pub fn wants_hessian(&self) -> bool {
+        !self.hess.is_empty()
+    }
+
+    /// Adds `weight · ∂φ/∂qᵢ` to the gradient and `weight · ∂²φ/∂qᵢ²` to the Hessian's diagonal
+    /// for a term that is a sum of functions of single joints.
+    #[inline]
+    pub fn add_joint(&mut self, i: usize, weight: f64, d1: f64, d2: f64) {
+        self.grad[i] += weight * d1;
+        if !self.hess.is_empty() {
+            let n = self.grad.len();
+            self.hess[i + n * i] += weight * d2;
+        }
+    }
+
+    /// Adds the chain rule through link points: `X` stacks `P = points.len() ≤ MAX_POINTS` link points
+    /// `(k, λ)` (`N = 3P` coordinates), `g = ∂φ/∂X`, `h = ∂²φ/∂X²` (row-major `N × N`, read only when the
+    /// Hessian is wanted); adds `weight · J_Xᵀ g` and `weight · (J_Xᵀ h J_X + Σ g_x · ∂²x/∂q²)`.
+    pub fn add_points(
+        &mut self,
+        kin: &FrameDerivatives,
+        points: &[(usize, f64)],
+        g: &[f64],
+        h: &[f64],
+        weight: f64,
+    ) {
+        let n = kin.n;
+        let np = points.len().min(MAX_POINTS);
+        let dim = 3 * np;
+        debug_assert!(g.len() >= dim);
+        let lim = points[..np].iter().map(|&(k, l)| kin.support(k, l)).max().unwrap_or(0);
+        // A = J_X, dim × lim, column-major at [r + dim·j].
+        let a = &mut self.scratch[..dim * lim.max(1)];
+        for (p, &(k, l)) in points[..np].iter().enumerate() {
+            for j in 0..lim {
+                let d = kin.point_dp(k, l, j);
+                a[3 * p + dim * j..3 * p + dim * j + 3].copy_from_slice(&d);
+            }
+        }
+        for j in 0..lim {
+            let col = &a[dim * j..dim * (j + 1)];
+            let s: f64 = col.iter().zip(g).map(|(x, y)| x * y).sum();
+            self.grad[j] += weight * s;
+        }
+        if self.hess.is_empty() {
+            return;
+        }
+        let mut hc = [0.0; 3 * MAX_POINTS];
+        for j in 0..lim {
+            let col = &a[dim * j..dim * (j + 1)];
+            // h · A_j
+            for r in 0..dim {
+                let row = &h[r * dim..(r + 1) * dim];
+                hc[r] = row.iter().zip(col).map(|(x, y)| x * y).sum();
+            }
+            for i in 0..=j {
+                let coli = &a[dim * i..dim * (i + 1)];
+                let mut s: f64 = coli.iter().zip(&hc[..dim]).map(|(x, y)| x * y).sum();
+                if kin.revolute[i] {
+                    let w = kin.axes[i];
+                    for p in 0..np {
+                        let gp = [g[3 * p], g[3 * p + 1], g[3 * p + 2]];
+                        let c = cross(&gp, &w);
+                        s += c[0] * col[3 * p] + c[1] * col[3 * p + 1] + c[2] * col[3 * p + 2];
+                    }
+                }
+                self.hess[i + n * j] += weight * s;
+            }
+        }
+    }
+}
