@@ -27,6 +27,10 @@
 //!   numbers whose derivative parts are those second derivatives, which yields `∂(Nᵀ∇φₑ)/∂q_k`,
 //!   including `∂N/∂q_k`.
 //!
+//! The optimality rows of `J_e` are, on the chain-rule path, the closed-form derivative of
+//! `N₀ᵀ(g − Jᵀ(JJᵀ)⁻¹Jg)` with one `f64` Cholesky factor (see `assemble_closed`); on the automatic
+//! path, one dual evaluation of the optimality term per column.
+//!
 //! All buffers are allocated once in [`Extended::new`]; evaluations allocate nothing.
 
 use nalgebra::DMatrix;
@@ -34,7 +38,7 @@ use nalgebra::DMatrix;
 use crate::chain::Chain;
 use crate::chainrule::{Accumulator, FrameDerivatives, MAX_POINTS};
 use crate::kinematics::{Frame, forward};
-use crate::nullspace::{RankDeficient, reduced_gradient};
+use crate::nullspace::{Gram, MAX_TASK, RankDeficient, reduced_gradient};
 use crate::objective::{EvalScalar, Objective, TermContext};
 use crate::scalar::{Dual64, HyperDual64, Mat3};
 use crate::task::{Target, Task, orientation_error};
@@ -114,6 +118,7 @@ pub struct Extended {
     gd: Vec<Dual64>,
     zd: Vec<Dual64>,
     z: Vec<f64>,
+    v: Vec<f64>,
     /// The extended error `ε = X_d − F(q)` (length n).
     pub residual: Vec<f64>,
     /// The extended Jacobian `J_e = ∂F/∂q` (n × n), valid after [`Extended::full`].
@@ -145,6 +150,7 @@ impl Extended {
             gd: vec![Dual64::from(0.0); n],
             zd: vec![Dual64::from(0.0); r],
             z: vec![0.0; r],
+            v: vec![0.0; n],
             residual: vec![0.0; n],
             je: DMatrix::zeros(n, n),
             phi: 0.0,
@@ -404,7 +410,7 @@ impl Extended {
                 self.hess[i + n * k] = self.hess[k + n * i];
             }
         }
-        self.assemble(n0)
+        self.assemble(n0, true)
     }
 
     /// [`Extended::full`] by automatic differentiation (`n(n+1)/2` hyper-dual passes of the
@@ -448,14 +454,18 @@ impl Extended {
                 }
             }
         }
-        self.assemble(n0)
+        self.assemble(n0, false)
     }
 
-    /// Completes `ε` and fills `J_e` from `∂ε_x/∂q`, `∂²ε_x/∂q²`, `∇φₑ`, `∇²φₑ`: per column `k`, the
+    /// Completes `ε` and fills `J_e` from `∂ε_x/∂q`, `∂²ε_x/∂q²`, `∇φₑ`, `∇²φₑ`: in closed form
+    /// ([`Extended::assemble_closed`]) when `closed`, else (the reference) per column `k` the
     /// optimality term on duals whose parts are the derivatives along `q_k`.
-    fn assemble(&mut self, n0: &DMatrix<f64>) -> Result<(), RankDeficient> {
+    fn assemble(&mut self, n0: &DMatrix<f64>, closed: bool) -> Result<(), RankDeficient> {
         let (n, m) = (self.n, self.m);
         self.finish_value(n0)?;
+        if closed {
+            return self.assemble_closed(n0);
+        }
         for k in 0..n {
             for a in 0..m {
                 self.je[(a, k)] = -self.jac[a + m * k];
@@ -469,6 +479,50 @@ impl Extended {
             reduced_gradient(&self.jd, m, &mut self.gd, n0, &mut self.zd)?;
             for (c, z) in self.zd.iter().enumerate() {
                 self.je[(m + c, k)] = z.eps;
+            }
+        }
+        Ok(())
+    }
+
+    /// The optimality rows of `J_e` in closed form (chain-rule path): with `G = J Jᵀ`,
+    /// `y = G⁻¹ J g`, `u = Jᵀ y`, and along `q_k` the derivatives `J' = ∂J/∂q_k`, `g' = ∂g/∂q_k`,
+    /// `w = J'ᵀ y`, `y' = G⁻¹ (J'(g − u) + J (g' − w))`, the row block is `N₀ᵀ (g' − w − Jᵀ y')`
+    /// (the derivative of `N₀ᵀ (g − Jᵀ G⁻¹ J g)`); one `f64` Cholesky factor for all columns.
+    fn assemble_closed(&mut self, n0: &DMatrix<f64>) -> Result<(), RankDeficient> {
+        let (n, m) = (self.n, self.m);
+        let gram = Gram::new(&self.jac, m, n)?;
+        let mut y = [0.0; MAX_TASK];
+        for a in 0..m {
+            y[a] = (0..n).map(|j| self.jac[a + m * j] * self.grad[j]).sum();
+        }
+        gram.solve(&mut y);
+        for j in 0..n {
+            let u: f64 = (0..m).map(|a| self.jac[a + m * j] * y[a]).sum();
+            self.scratch[j] = self.grad[j] - u;
+        }
+        for k in 0..n {
+            for a in 0..m {
+                self.je[(a, k)] = -self.jac[a + m * k];
+            }
+            let mut b = [0.0; MAX_TASK];
+            for j in 0..n {
+                let d2 = &self.d2[(j * n + k) * m..(j * n + k + 1) * m];
+                let w: f64 = (0..m).map(|a| d2[a] * y[a]).sum();
+                let gw = self.hess[j + n * k] - w;
+                self.v[j] = gw;
+                let gu = self.scratch[j];
+                for a in 0..m {
+                    b[a] += d2[a] * gu + self.jac[a + m * j] * gw;
+                }
+            }
+            gram.solve(&mut b);
+            for j in 0..n {
+                let jy: f64 = (0..m).map(|a| self.jac[a + m * j] * b[a]).sum();
+                self.v[j] -= jy;
+            }
+            for c in 0..n - m {
+                let col = n0.column(c);
+                self.je[(m + c, k)] = (0..n).map(|j| self.v[j] * col[j]).sum();
             }
         }
         Ok(())

@@ -37,7 +37,7 @@ pub struct RankDeficient;
 
 /// Cholesky factor of the m × m Gram matrix `J Jᵀ`, lower triangular, over the generic scalar.
 #[derive(Debug, Clone, Copy)]
-struct Gram<T> {
+pub(crate) struct Gram<T> {
     l: [[T; MAX_TASK]; MAX_TASK],
     m: usize,
 }
@@ -47,7 +47,7 @@ pub const RANK_TOL: f64 = 1e-20;
 
 impl<T: Scalar> Gram<T> {
     /// `J` is m × n, column-major: `jac[i + m * j]`.
-    fn new(jac: &[T], m: usize, n: usize) -> Result<Self, RankDeficient> {
+    pub(crate) fn new(jac: &[T], m: usize, n: usize) -> Result<Self, RankDeficient> {
         let mut l = [[T::zero(); MAX_TASK]; MAX_TASK];
         let mut g = [[T::zero(); MAX_TASK]; MAX_TASK];
         let mut dmax = 0.0f64;
@@ -84,7 +84,7 @@ impl<T: Scalar> Gram<T> {
     }
 
     /// Solves `(J Jᵀ) x = b` in place.
-    fn solve(&self, b: &mut [T; MAX_TASK]) {
+    pub(crate) fn solve(&self, b: &mut [T; MAX_TASK]) {
         let m = self.m;
         for a in 0..m {
             let mut s = b[a];
