@@ -4,6 +4,7 @@
 pub mod accuracy;
 pub mod avoidance;
 pub mod chain;
+pub mod chainrule;
 pub mod error;
 pub mod extended;
 pub mod figures;
