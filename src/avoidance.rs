@@ -85,7 +85,9 @@ impl MarginMode {
             // Circles and spheres use the paper's S = |X − c|² − r₀² (eq. 56), r₀² times the normalised
             // form: the boundary −r₀² S + d_s² = 0 is S = d_s² / r₀² (eq. 57).
             MarginMode::Paper => match *shape {
-                Superquadric::Circle { r } | Superquadric::Sphere { r } => (*shape, margin * margin / (r * r)),
+                Superquadric::Circle { r } | Superquadric::Sphere { r } => {
+                    (*shape, margin * margin / (r * r))
+                }
                 _ => (*shape, margin * margin),
             },
             MarginMode::Inflate => (shape.inflated(margin)?, 0.0),
@@ -488,14 +490,20 @@ impl ObstacleConstraint {
             ConstraintKind::Points(points) => {
                 for &(k, l) in points {
                     let x = link_point(frames, k, l);
-                    let h = self.shift - self.shape.surface(&self.pose.to_local(&x));
+                    let h = self.shift - self.shape.surface(&self.pose.to_local(&x)) * self.s_scale;
                     acc.value += weight * pen.apply(h);
                     let Some(p) = penalty_at(h) else { continue };
                     point_derivatives::<3>(
                         &x,
                         hessian,
-                        |x| c::<HyperDual64>(self.shift) - self.shape.surface(&self.pose.to_local(x)),
-                        |x| c::<Dual64>(self.shift) - self.shape.surface(&self.pose.to_local(x)),
+                        |x| {
+                            c::<HyperDual64>(self.shift)
+                                - self.shape.surface(&self.pose.to_local(x)) * self.s_scale
+                        },
+                        |x| {
+                            c::<Dual64>(self.shift)
+                                - self.shape.surface(&self.pose.to_local(x)) * self.s_scale
+                        },
                         &mut g,
                         &mut hh,
                     );
@@ -506,7 +514,7 @@ impl ObstacleConstraint {
                 let Some(q) = &self.base_quadric else { return };
                 for &k in links {
                     let (a, b) = (frames[k].p, frames[k + 1].p);
-                    let h = self.shift - q.closest_on_segment(&a, &b).1;
+                    let h = self.shift - q.closest_on_segment(&a, &b).1 * self.s_scale;
                     acc.value += weight * pen.apply(h);
                     let Some(p) = penalty_at(h) else { continue };
                     let x = [a[0], a[1], a[2], b[0], b[1], b[2]];
@@ -515,11 +523,11 @@ impl ObstacleConstraint {
                         hessian,
                         |x| {
                             let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
-                            c::<HyperDual64>(self.shift) - q.closest_on_segment(&a, &b).1
+                            c::<HyperDual64>(self.shift) - q.closest_on_segment(&a, &b).1 * self.s_scale
                         },
                         |x| {
                             let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
-                            c::<Dual64>(self.shift) - q.closest_on_segment(&a, &b).1
+                            c::<Dual64>(self.shift) - q.closest_on_segment(&a, &b).1 * self.s_scale
                         },
                         &mut g,
                         &mut hh,

@@ -69,7 +69,10 @@ fn compare(problem: &Problem, target: &Target, q_prev: &[f64], t: f64, q: &[f64]
             _ => amax(y).max(1.0),
         };
         let e = x.iter().zip(y).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale;
-        assert!(e <= TOL, "{label}: {what} differs by {e:e} (scale {scale:e}) at q = {q:?}");
+        // Second derivatives of the rotation logarithm of a 7-joint pose chain go through two long,
+        // different operation orders (exact frame derivatives vs. hyper-dual kinematics): allow 1e-10 (seen: 1.5e-11 at random configurations far from the target orientation).
+        let tol = if what == "task second derivatives" { 100.0 * TOL } else { TOL };
+        assert!(e <= tol, "{label}: {what} differs by {e:e} (scale {scale:e}) at q = {q:?}");
     }
     assert!((fast.phi - ad.phi).abs() <= TOL * scale_phi, "{label}: phi");
     true
@@ -115,6 +118,7 @@ fn obstacle(
         penalty,
         Arc::new(Static(pose)),
         &vec![0.06; n],
+        None,
     )
     .unwrap()
 }
