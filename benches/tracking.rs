@@ -108,6 +108,7 @@ pub fn planar_tracker(n: usize) -> Tracker {
         Penalty::LimitedInternal { h0: -0.2 },
         Arc::new(Static(Pose::planar(0.9, -0.3, 0.0))),
         &radii,
+        None,
     )
     .unwrap();
     let objective = Objective::new()

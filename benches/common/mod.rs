@@ -183,6 +183,7 @@ pub fn arm_obstacles(chain: &Chain, q0: &[f64], count: usize) -> Vec<ObstacleCon
                 Penalty::LimitedInternal { h0: -400.0 },
                 Arc::new(Static(Pose { rotation: IDENTITY, translation: centre })),
                 &radii,
+                None,
             )
             .unwrap()
         })
