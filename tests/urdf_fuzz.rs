@@ -161,9 +161,12 @@ fn mutated_urdf_never_panics() {
     let mut panics = Vec::new();
     let mut total = 0;
     let mut loaded = 0;
-    for (k, (name, text, tip)) in sources().iter().enumerate() {
+    let sources = sources();
+    // At least 6000 documents whether or not the shared URDFs are present.
+    let per_source = ITERATIONS_PER_SOURCE.max(6000usize.div_ceil(sources.len()));
+    for (k, (name, text, tip)) in sources.iter().enumerate() {
         let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0000 + k as u64);
-        for it in 0..ITERATIONS_PER_SOURCE {
+        for it in 0..per_source {
             let rounds = rng.random_range(1..=3);
             let mut m = text.clone();
             for _ in 0..rounds {
