@@ -81,7 +81,7 @@ fn planar_q0(n: usize) -> Vec<f64> {
 }
 
 /// A planar n-R tracker: circle C1's radius and speed (r = 1/π, 0.8 m/s, one lap, 2500 samples)
-/// through the initial tip position, minimum displacement, one circular obstacle (r = 0.2 m at
+/// through the initial tip position (centre towards the base), minimum displacement, one circular obstacle (r = 0.2 m at
 /// (0.9, −0.3)) with Euclidean constraints on every link (margin 0.1 m, limited internal penalty
 /// h₀ = −0.2, weight 0.006).
 pub fn planar_tracker(n: usize) -> Tracker {
@@ -89,12 +89,16 @@ pub fn planar_tracker(n: usize) -> Tracker {
     let q0 = planar_q0(n);
     let (p0, _) = common::tip(&chain, &q0);
     let radius = 1.0 / std::f64::consts::PI;
+    // The circle goes through the initial tip with its centre towards the base, so it stays inside
+    // the 2 m reach (a centre beside the tip put part of the lap beyond reach for n ≥ 16).
+    let d = (p0[0] * p0[0] + p0[1] * p0[1]).sqrt();
+    let (ux, uy) = (p0[0] / d, p0[1] / d);
     let path = Path::Circle {
-        center: [p0[0] - radius, p0[1], 0.0],
+        center: [p0[0] - radius * ux, p0[1] - radius * uy, 0.0],
         radius,
         speed: 0.8,
         laps: 1.0,
-        start_angle: 0.0,
+        start_angle: uy.atan2(ux),
         u: [1.0, 0.0, 0.0],
         v: [0.0, 1.0, 0.0],
     };
