@@ -198,14 +198,21 @@ impl Extended {
         }
     }
 
-    /// [`Extended::first_order`] by the chain rule.
-    pub fn first_order_chain(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
-        let (n, m) = (self.n, self.m);
+    /// Frames and their derivatives at `q` (chain rule), and the task block of `ε`; returns the tip.
+    fn chain_residual(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) -> Frame<f64> {
+        let m = self.m;
         self.kin.compute(&problem.chain, q);
-        let tip = self.kin.frames()[n];
+        let tip = self.kin.frames()[self.n];
         let mut e = [0.0; 6];
         problem.task.residual(ctx.target, &tip, &mut e[..m]);
         self.residual[..m].copy_from_slice(&e[..m]);
+        tip
+    }
+
+    /// [`Extended::first_order`] by the chain rule.
+    pub fn first_order_chain(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
+        let (n, m) = (self.n, self.m);
+        let tip = self.chain_residual(problem, ctx, q);
         let mp = m.min(3);
         for j in 0..n {
             let d = self.kin.dp(n, j);
@@ -323,11 +330,7 @@ impl Extended {
         q: &[f64],
     ) -> Result<(), RankDeficient> {
         let (n, m) = (self.n, self.m);
-        self.kin.compute(&problem.chain, q);
-        let tip = self.kin.frames()[n];
-        let mut e = [0.0; 6];
-        problem.task.residual(ctx.target, &tip, &mut e[..m]);
-        self.residual[..m].copy_from_slice(&e[..m]);
+        let tip = self.chain_residual(problem, ctx, q);
         let mp = m.min(3);
         for i in 0..n {
             let d = self.kin.dp(n, i);
