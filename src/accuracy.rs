@@ -29,9 +29,9 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::avoidance::MarginMode;
-use crate::clearance::{Capsule, ExactShape, Placement, TrueShape};
+use crate::clearance::{Capsule, ExactShape, Placement, SuperquadricShape, TrueShape};
 use crate::error::{Error, Result};
-use crate::obstacle::superquadric::{Enclosed, Superquadric};
+use crate::obstacle::{Enclosed, Superquadric};
 use crate::suite::Figure;
 
 /// One shape of the study.
@@ -267,8 +267,12 @@ impl Target {
 /// The surface of a superquadric as the radial map `y(ω) = ω/γ(ω)` over polar/azimuth angles (one
 /// angle for planar forms), tabulated on a grid; a point's distance is the minimum over the grid,
 /// polished by a pattern search in the angles (steps halved down to 1e-8 rad) from the best node.
+/// That gives an actual surface point `y`, so `|X − y| ≥ D`; for an outside point the reported
+/// distance is the support-map lower bound `n·X − h(n) ≤ D` along `n = (X − y)/|X − y|`
+/// (equal to `D` when `y` is the closest point), so a false-safe point is never missed.
 struct SampledSurface {
     shape: Superquadric,
+    support: SuperquadricShape,
     planar: bool,
     nt: usize,
     np: usize,
@@ -276,18 +280,25 @@ struct SampledSurface {
 }
 
 impl SampledSurface {
-    fn new(shape: Superquadric) -> Self {
+    fn new(shape: Superquadric) -> Result<Self> {
         let planar = shape.is_planar();
         let (nt, np) = if planar { (1, 4096) } else { (48, 96) };
         let mut points = Vec::with_capacity(nt * np);
-        let mut s = SampledSurface { shape, planar, nt, np, points: vec![] };
+        let mut s = SampledSurface {
+            shape,
+            support: SuperquadricShape::new(&shape)?,
+            planar,
+            nt,
+            np,
+            points: vec![],
+        };
         for i in 0..nt {
             for j in 0..np {
                 points.push(s.point(s.theta(i), s.phi(j)));
             }
         }
         s.points = points;
-        s
+        Ok(s)
     }
 
     fn theta(&self, i: usize) -> f64 {
@@ -342,7 +353,15 @@ impl SampledSurface {
             }
         }
         let d = f.sqrt();
-        if self.shape.value(&xx) < 0.0 { -d } else { d }
+        if self.shape.value(&xx) < 0.0 {
+            return -d;
+        }
+        let y = self.point(t, p);
+        let n = [(xx[0] - y[0]) / d, (xx[1] - y[1]) / d, (xx[2] - y[2]) / d];
+        if !(d > 0.0 && n.iter().all(|v| v.is_finite())) {
+            return 0.0;
+        }
+        (n[0] * xx[0] + n[1] * xx[1] + n[2] * xx[2] - self.support.support_value(n)).min(d)
     }
 }
 
@@ -398,7 +417,7 @@ pub fn study(config: &StudyConfig) -> Result<StudyReport> {
         let planar = case.shape.is_planar();
         let target = match &case.exact {
             Some(t) => Target::Parry(ExactShape::new(t)?),
-            None => Target::Sampled(SampledSurface::new(case.shape)),
+            None => Target::Sampled(SampledSurface::new(case.shape)?),
         };
         let mut used = Vec::with_capacity(config.modes.len());
         for &mode in &config.modes {

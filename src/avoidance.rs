@@ -48,8 +48,9 @@ use crate::clearance::TrueShape;
 use crate::error::{Error, Result};
 use crate::kinematics::link_point;
 use crate::objective::{ConstraintCheck, SampleInfo, Term, TermContext};
+use crate::obstacle::Enclosed;
 use crate::obstacle::motion::{Motion, Pose};
-use crate::obstacle::superquadric::{Enclosed, Quadric, Superquadric};
+use crate::obstacle::superquadric::{Quadric, Superquadric};
 use crate::penalty::Penalty;
 use crate::scalar::{Scalar, Vec3, c};
 

@@ -4,7 +4,7 @@
 use elude::accuracy::{StudyConfig, study};
 use elude::avoidance::MarginMode;
 use elude::clearance::TrueShape;
-use elude::obstacle::superquadric::{Enclosed, Superquadric};
+use elude::obstacle::{Enclosed, Superquadric};
 
 #[test]
 fn guaranteed_margin_has_no_false_safe_point() {
@@ -15,11 +15,31 @@ fn guaranteed_margin_has_no_false_safe_point() {
         box_margin_factor: 1.05,
         scatter_points: 0,
         // Shapes with a parry true shape (16 of 19); the three measured against the superquadric
-        // itself (dense-sampling distance, slower) are covered at 10^5 points by the reference study.
+        // itself run in the next test (in parallel).
         cases: StudyConfig::default().cases.into_iter().filter(|c| c.exact.is_some()).collect(),
         ..StudyConfig::default()
     };
-    let report = study(&config).expect("study");
+    assert_no_false_safe(&config);
+}
+
+#[test]
+fn guaranteed_margin_has_no_false_safe_point_on_superquadrics_themselves() {
+    // Ellipse, ellipsoid, cone frustum: the true shape is the superquadric, distances by dense
+    // sampling of its surface checked by the support-map lower bound.
+    let config = StudyConfig {
+        samples: 1_000_000,
+        modes: vec![MarginMode::Guaranteed],
+        box_margin_factor: 1.05,
+        scatter_points: 0,
+        cases: StudyConfig::default().cases.into_iter().filter(|c| c.exact.is_none()).collect(),
+        ..StudyConfig::default()
+    };
+    assert_eq!(config.cases.len(), 3);
+    assert_no_false_safe(&config);
+}
+
+fn assert_no_false_safe(config: &StudyConfig) {
+    let report = study(config).expect("study");
     assert_eq!(report.cases.len(), config.cases.len());
     for c in &report.cases {
         let r = &c.modes[0];
@@ -86,6 +106,51 @@ fn enclosing_fit_of_the_s622_rectangle() {
         .enclosing_offset(Enclosed::Exact(&TrueShape::circle(0.3)), 0.2)
         .unwrap();
     assert!((c.scale - 1.0).abs() < 1e-5);
+}
+
+/// The dual fit around a superquadric's own offset: every offset point `y + ds·n(y)` (ellipse and
+/// ellipsoid surface points with their outward normals) is strictly inside the fit, and a scale
+/// 1e-4 below the sampled lower bound misses some of them.
+#[test]
+fn enclosing_fit_of_an_ellipse_and_an_ellipsoid_is_certified_and_tight() {
+    let ds = 0.2;
+    let offset_points = |a: f64, b: f64, c: Option<f64>| -> Vec<[f64; 3]> {
+        let mut v = vec![];
+        let (nt, np) = if c.is_some() { (400, 800) } else { (1, 200_000) };
+        for i in 0..nt {
+            let t = if c.is_some() {
+                (i as f64 + 0.5) / nt as f64 * std::f64::consts::PI
+            } else {
+                0.5 * std::f64::consts::PI
+            };
+            for j in 0..np {
+                let p = j as f64 / np as f64 * 2.0 * std::f64::consts::PI;
+                let cz = c.unwrap_or(1.0);
+                let y = [
+                    a * t.sin() * p.cos(),
+                    b * t.sin() * p.sin(),
+                    if c.is_some() { cz * t.cos() } else { 0.0 },
+                ];
+                let g = [y[0] / (a * a), y[1] / (b * b), if c.is_some() { y[2] / (cz * cz) } else { 0.0 }];
+                let gn = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+                v.push([y[0] + ds * g[0] / gn, y[1] + ds * g[1] / gn, y[2] + ds * g[2] / gn]);
+            }
+        }
+        v
+    };
+    for (shape, pts) in [
+        (Superquadric::Ellipse { a: 0.5, b: 0.25 }, offset_points(0.5, 0.25, None)),
+        (Superquadric::Ellipsoid { a: 0.5, b: 0.3, c: 0.2 }, offset_points(0.5, 0.3, Some(0.2))),
+    ] {
+        let fit = shape.enclosing_offset(Enclosed::Itself, ds).expect("fit");
+        assert!(fit.gap() < 0.05, "{shape:?}: gap {}", fit.gap());
+        assert!(fit.lower <= fit.bound && fit.bound < fit.scale);
+        for x in &pts {
+            assert!(fit.shape.value(x) < 0.0, "{shape:?}: offset point {x:?} outside the fit");
+        }
+        let smaller = shape.inflated(ds).unwrap().scaled(fit.lower * (1.0 - 1e-4)).unwrap();
+        assert!(pts.iter().any(|x| smaller.value(x) > 0.0), "{shape:?}: fit not tight");
+    }
 }
 
 #[test]

@@ -115,6 +115,40 @@ impl TrueShape {
         TrueShape::Cuboid { half_extents: [half_x, half_y, PLANAR_HALF_HEIGHT] }
     }
 
+    /// Support function `h(n) = max_{x ∈ shape} n·x` \[m·|n|\] in the shape's local frame (closed forms;
+    /// the cone's apex is at `z = +half_height`).
+    pub fn support(&self, n: [f64; 3]) -> f64 {
+        match self {
+            TrueShape::Ball { radius } => radius * norm(n),
+            TrueShape::Cuboid { half_extents: h } => {
+                h[0] * n[0].abs() + h[1] * n[1].abs() + h[2] * n[2].abs()
+            }
+            TrueShape::Cylinder { radius, half_height } => {
+                radius * n[0].hypot(n[1]) + half_height * n[2].abs()
+            }
+            TrueShape::Cone { radius, half_height } => {
+                (half_height * n[2]).max(-half_height * n[2] + radius * n[0].hypot(n[1]))
+            }
+            TrueShape::ConvexPolyhedron { points } => {
+                points.iter().map(|p| dot(n, *p)).fold(f64::NEG_INFINITY, f64::max)
+            }
+        }
+    }
+
+    /// The circumradius about the local origin \[m\]: `max |x|` over the shape, or over its projection
+    /// on the plane `z = 0` when `planar`.
+    pub fn circumradius(&self, planar: bool) -> f64 {
+        let r = |p: [f64; 3]| if planar { p[0].hypot(p[1]) } else { norm(p) };
+        match self {
+            TrueShape::Ball { radius } => *radius,
+            TrueShape::Cuboid { half_extents } => r(*half_extents),
+            TrueShape::Cylinder { radius, half_height } | TrueShape::Cone { radius, half_height } => {
+                r([*radius, 0.0, *half_height])
+            }
+            TrueShape::ConvexPolyhedron { points } => points.iter().map(|p| r(*p)).fold(0.0, f64::max),
+        }
+    }
+
     /// Checks that every size is positive and finite, and that a polyhedron has at least four points,
     /// all finite, not all coplanar.
     pub fn validate(&self) -> Result<()> {

@@ -4,8 +4,10 @@
 //! A robot point `x` (base frame) is tested against an obstacle by `shape.surface(&pose.to_local(&x))`,
 //! with `pose = motion.pose(t)`: negative inside, zero on the surface, positive outside (eq. 36).
 
+pub mod enclosing;
 pub mod motion;
 pub mod superquadric;
 
+pub use enclosing::{Enclosed, EnclosingFit};
 pub use motion::{CosineBlend, Motion, MotionSpec, Pose, PoseParams, Static, Waypoints};
 pub use superquadric::{Quadric, Superquadric};
