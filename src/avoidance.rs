@@ -410,11 +410,14 @@ impl Term for ObstacleConstraint {
 // (closest point, Euclidean). The penalty is composed by hand, `∇p = p'∇h`,
 // `∇²p = p''∇h∇hᵀ + p'∇²h`, with `p, p', p''` from a second-order dual at `h`; a constraint whose
 // penalty is flat there (`p' = p'' = 0`, e.g. outside the limited penalty's range) costs one `f64`
-// evaluation. `∇_X h`, `∇²_X h` over the 3 or 6 point coordinates come from vector duals, then
-// [`crate::chainrule::Accumulator::add_points`] carries them to `q`.
+// evaluation. `∇_X h`, `∇²_X h` over the 3 point coordinates of a chosen point come from vector
+// duals; over the 6 end-point coordinates of a link (closest point, Euclidean) in closed form by
+// the envelope theorem ([`segment_envelope`]); then [`crate::chainrule::Accumulator::add_points`]
+// carries them to `q`. `tests/fast_vs_ad.rs` and `tests/constraint_derivatives.rs` check both
+// against automatic differentiation and finite differences.
 
 use crate::chainrule::{Accumulator, FrameDerivatives};
-use crate::scalar::{Dual64, HyperDual64};
+use crate::scalar::{Dual64, HyperDual64, Mat3};
 use num_dual::Dual2_64;
 
 /// `(∇h, ∇²h)` (row-major) of `h` at the point coordinates `x`: `N(N+1)/2` hyper-dual evaluations
@@ -446,6 +449,90 @@ fn point_derivatives<const N: usize>(
         for a in 0..N {
             let xd: [Dual64; N] = std::array::from_fn(|c| Dual64::new(x[c], f64::from(u8::from(c == a))));
             g[a] = h1(&xd).eps;
+        }
+    }
+}
+
+/// Gradient and Hessian over `x = (a, b)` (6 coordinates, row-major Hessian) of
+/// `f(a, b) = φ(P)`, `P = (1 − λ) a + λ b`, for a quadratic `φ` (gradient `gφ` at `P`, constant
+/// symmetric Hessian `Hφ`), with `λ` the minimiser of `φ` on the segment as chosen by the value code.
+/// Envelope theorem: `∇f = [(1 − λ) gφ; λ gφ]`; with `λ` fixed (clamped at an end, or a degenerate
+/// segment) `∇²f = Jᵀ Hφ J`, `J = [(1 − λ) I, λ I]`; at an interior minimiser (`gφ·w = 0`,
+/// `w = b − a`) `λ` moves with `x`, and `∇²f = Jᵀ Hφ J − v vᵀ / (wᵀ Hφ w)` with
+/// `v = ∂∇f/∂λ = [−gφ + (1 − λ) Hφ w; gφ + λ Hφ w]`.
+#[allow(clippy::too_many_arguments)]
+fn segment_envelope(
+    lambda: f64,
+    interior: bool,
+    gphi: &[f64; 3],
+    hphi: &Mat3<f64>,
+    w: &[f64; 3],
+    hessian: bool,
+    g: &mut [f64; 6],
+    hh: &mut [f64; 36],
+) {
+    let (la, lb) = (1.0 - lambda, lambda);
+    for i in 0..3 {
+        g[i] = la * gphi[i];
+        g[3 + i] = lb * gphi[i];
+    }
+    if !hessian {
+        return;
+    }
+    let wts = [[la * la, la * lb], [lb * la, lb * lb]];
+    for (bi, wrow) in wts.iter().enumerate() {
+        for (bj, &wt) in wrow.iter().enumerate() {
+            for i in 0..3 {
+                for j in 0..3 {
+                    hh[(3 * bi + i) * 6 + 3 * bj + j] = wt * hphi[i][j];
+                }
+            }
+        }
+    }
+    if interior {
+        let hw: [f64; 3] = std::array::from_fn(|i| hphi[i][0] * w[0] + hphi[i][1] * w[1] + hphi[i][2] * w[2]);
+        let whw = w[0] * hw[0] + w[1] * hw[1] + w[2] * hw[2];
+        if whw > 0.0 {
+            let v: [f64; 6] = std::array::from_fn(|k| {
+                let i = k % 3;
+                if k < 3 { -gphi[i] + la * hw[i] } else { gphi[i] + lb * hw[i] }
+            });
+            for a in 0..6 {
+                for b in 0..6 {
+                    hh[a * 6 + b] -= v[a] * v[b] / whw;
+                }
+            }
+        }
+    }
+}
+
+/// `λ` of [`segment_distance2`] (the clamped foot of `n0` on `[a, b]`) and whether it is interior.
+fn segment_lambda(a: &Vec3<f64>, b: &Vec3<f64>, n0: &Vec3<f64>) -> (f64, bool) {
+    let an = [n0[0] - a[0], n0[1] - a[1], n0[2] - a[2]];
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let abab = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    if abab <= 0.0 {
+        return (0.0, false);
+    }
+    let l = (an[0] * ab[0] + an[1] * ab[1] + an[2] * ab[2]) / abab;
+    if l <= 0.0 {
+        (0.0, false)
+    } else if l >= 1.0 {
+        (1.0, false)
+    } else {
+        (l, true)
+    }
+}
+
+/// Negates the first `dim` gradient entries and the `dim × dim` Hessian, scaled by `s`
+/// (`h = shift − s·f` ⇒ `∇h = −s∇f`, `∇²h = −s∇²f`).
+fn negate_scaled(s: f64, hessian: bool, g: &mut [f64; 6], hh: &mut [f64; 36]) {
+    for v in g.iter_mut() {
+        *v *= -s;
+    }
+    if hessian {
+        for v in hh.iter_mut() {
+            *v *= -s;
         }
     }
 }
@@ -518,21 +605,17 @@ impl ObstacleConstraint {
                     let h = self.shift - q.closest_on_segment(&a, &b).1 * self.s_scale;
                     acc.value += weight * pen.apply(h);
                     let Some(p) = penalty_at(h) else { continue };
-                    let x = [a[0], a[1], a[2], b[0], b[1], b[2]];
-                    point_derivatives::<6>(
-                        &x,
-                        hessian,
-                        |x| {
-                            let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
-                            c::<HyperDual64>(self.shift) - q.closest_on_segment(&a, &b).1 * self.s_scale
-                        },
-                        |x| {
-                            let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
-                            c::<Dual64>(self.shift) - q.closest_on_segment(&a, &b).1 * self.s_scale
-                        },
-                        &mut g,
-                        &mut hh,
-                    );
+                    let (lambda, _) = q.closest_on_segment(&a, &b);
+                    let w = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                    let pt: [f64; 3] = std::array::from_fn(|i| a[i] + lambda * w[i]);
+                    let hq: Mat3<f64> =
+                        std::array::from_fn(|i| std::array::from_fn(|j| q.q[i][j] + q.q[j][i]));
+                    let gq: [f64; 3] = std::array::from_fn(|i| {
+                        hq[i][0] * pt[0] + hq[i][1] * pt[1] + hq[i][2] * pt[2] + q.b[i]
+                    });
+                    let interior = lambda > 0.0 && lambda < 1.0;
+                    segment_envelope(lambda, interior, &gq, &hq, &w, hessian, &mut g, &mut hh);
+                    negate_scaled(self.s_scale, hessian, &mut g, &mut hh);
                     compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh);
                 }
             }
@@ -544,21 +627,13 @@ impl ObstacleConstraint {
                     let h = dp2 - segment_distance2(&a, &b, &n0);
                     acc.value += weight * pen.apply(h);
                     let Some(p) = penalty_at(h) else { continue };
-                    let x = [a[0], a[1], a[2], b[0], b[1], b[2]];
-                    point_derivatives::<6>(
-                        &x,
-                        hessian,
-                        |x| {
-                            let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
-                            c::<HyperDual64>(dp2) - segment_distance2(&a, &b, &n0)
-                        },
-                        |x| {
-                            let (a, b) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
-                            c::<Dual64>(dp2) - segment_distance2(&a, &b, &n0)
-                        },
-                        &mut g,
-                        &mut hh,
-                    );
+                    let (lambda, interior) = segment_lambda(&a, &b, &n0);
+                    let w = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                    // φ(P) = |P − n₀|²: gφ = 2(P − n₀), Hφ = 2I.
+                    let gphi: [f64; 3] = std::array::from_fn(|i| 2.0 * (a[i] + lambda * w[i] - n0[i]));
+                    const TWO_I: Mat3<f64> = [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]];
+                    segment_envelope(lambda, interior, &gphi, &TWO_I, &w, hessian, &mut g, &mut hh);
+                    negate_scaled(1.0, hessian, &mut g, &mut hh);
                     compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh);
                 }
             }

@@ -102,6 +102,10 @@ pub struct Extended {
     m: usize,
     mode: Derivatives,
     kin: FrameDerivatives,
+    /// The joint positions `kin` was computed at (`kin_valid`): repeated evaluations at the same `q`
+    /// (the value check, then `J_e`) share one forward pass.
+    kin_q: Vec<f64>,
+    kin_valid: bool,
     acc_scratch: Vec<f64>,
     qd: Vec<Dual64>,
     frames_d: Vec<Frame<Dual64>>,
@@ -136,6 +140,8 @@ impl Extended {
             m,
             mode: Derivatives::default(),
             kin: FrameDerivatives::new(n),
+            kin_q: vec![0.0; n],
+            kin_valid: false,
             acc_scratch: vec![0.0; 3 * MAX_POINTS * n.max(1)],
             qd: vec![Dual64::from(0.0); n],
             frames_d: vec![Frame::default(); n + 1],
@@ -161,6 +167,13 @@ impl Extended {
     /// [`Extended::full`] differentiate.
     pub fn set_derivatives(&mut self, mode: Derivatives) {
         self.mode = mode;
+    }
+
+    /// Forgets the cached forward pass. Evaluations at the same `q` reuse the frames of the previous
+    /// one, which assumes the same chain: call this when the next evaluation is for another problem
+    /// (the solver does at the start of every sample).
+    pub fn invalidate_kinematics(&mut self) {
+        self.kin_valid = false;
     }
 
     /// How the default entry points differentiate.
@@ -201,7 +214,11 @@ impl Extended {
     /// Frames and their derivatives at `q` (chain rule), and the task block of `ε`; returns the tip.
     fn chain_residual(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) -> Frame<f64> {
         let m = self.m;
-        self.kin.compute(&problem.chain, q);
+        if !(self.kin_valid && self.kin_q == q) {
+            self.kin.compute(&problem.chain, q);
+            self.kin_q.copy_from_slice(q);
+            self.kin_valid = true;
+        }
         let tip = self.kin.frames()[self.n];
         let mut e = [0.0; 6];
         problem.task.residual(ctx.target, &tip, &mut e[..m]);

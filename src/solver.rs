@@ -218,6 +218,7 @@ impl Solver {
             return report;
         }
         let ctx = EvalContext { target, q_prev: sample.q_prev, t: sample.t };
+        self.ext.invalidate_kinematics();
         // Iteration 0: carry N₀ to the warm start, then evaluate ε.
         self.ext.first_order(problem, &ctx, q);
         match carry(self.ext.task_jacobian(), m, &mut self.n0, &mut self.scratch) {
