@@ -63,7 +63,7 @@ fn micro(c: &mut Criterion) {
         let q0 = arm.q0();
         let (_, r0) = common::tip(&chain, &q0);
         for obstacles in [0, 10] {
-            let t = common::arm_tracker(&chain, &q0, obstacles);
+            let t = common::arm_tracker(&chain, &q0, obstacles, elude::solver::Settings::default());
             kernels(c, &format!("{}_{obstacles}obs", arm.name()), &t, r0);
         }
     }

@@ -5,7 +5,8 @@
 //! Groups (ids `group/function`):
 //! * `4r/<scenario>/<variant>`: the built-in 4R scenarios, Newton and inversion-free;
 //! * `arm6d/<arm>/<obstacles>`: 6-D pose tracking on `arm7` and the Panda with 0, 1, 10 and 100
-//!   superquadric obstacles (see `common::arm_tracker`);
+//!   superquadric obstacles (see `common::arm_tracker`); `<obstacles>_reuse`: the same with Newton's
+//!   Jacobian reuse ([`elude::solver::JacobianPolicy::Reuse`]);
 //! * `planar_nr/<n>`: planar n-R chains, one circular obstacle (cost vs number of joints);
 //! * `k/<robot>`: k's `JacobianIkSolver` (tolerance 1e-6, gain 1, warm-started) on the 4R circle C1,
 //!   on `arm7` and on the Panda, same paths.
@@ -26,7 +27,7 @@ use elude::obstacle::motion::{Pose, Static};
 use elude::obstacle::superquadric::Superquadric;
 use elude::path::Path;
 use elude::penalty::Penalty;
-use elude::solver::Settings;
+use elude::solver::{JacobianPolicy, Settings};
 use elude::task::Task;
 use elude::tracker::Tracker;
 use k::prelude::*;
@@ -48,13 +49,17 @@ fn bench_tracker(c: &mut Criterion, group: &str, id: &str, build: Build) {
 
 fn samples_4r(c: &mut Criterion) {
     for (name, variants) in [
-        ("s63_cyclic_free", ["newton", "inversion_free"]),
-        ("s61_euclid_limited", ["avoid", "inversion_free"]),
-        ("s622_superquadric_rect_limited", ["avoid", "inversion_free"]),
-        ("s64_moving_linear", ["avoid", "inversion_free"]),
+        ("s63_cyclic_free", &["newton", "reuse", "inversion_free"][..]),
+        ("s61_euclid_limited", &["avoid", "reuse", "inversion_free"]),
+        ("s622_superquadric_rect_limited", &["avoid", "inversion_free"]),
+        ("s64_moving_linear", &["avoid", "inversion_free"]),
     ] {
-        for v in variants {
-            let label = if v == "avoid" { "newton" } else { v };
+        for &v in variants {
+            let label = match v {
+                "avoid" => "newton",
+                "reuse" => "newton_reuse",
+                v => v,
+            };
             bench_tracker(c, "4r", &format!("{name}/{label}"), Box::new(move || scenario(name, v)));
         }
     }
@@ -68,8 +73,16 @@ fn samples_arm(c: &mut Criterion) {
         };
         for obstacles in [0usize, 1, 10, 100] {
             let (chain, q0) = (chain.clone(), arm.q0());
-            let build: Build = Box::new(move || common::arm_tracker(&chain, &q0, obstacles));
+            let build: Build =
+                Box::new(move || common::arm_tracker(&chain, &q0, obstacles, Settings::default()));
             bench_tracker(c, "arm6d", &format!("{}/{obstacles}", arm.name()), build);
+        }
+        // Newton with Jacobian reuse (chord steps while they converge), 0 and 10 obstacles.
+        for obstacles in [0usize, 10] {
+            let (chain, q0) = (chain.clone(), arm.q0());
+            let settings = Settings { jacobian: JacobianPolicy::Reuse, ..Settings::default() };
+            let build: Build = Box::new(move || common::arm_tracker(&chain, &q0, obstacles, settings));
+            bench_tracker(c, "arm6d", &format!("{}/{obstacles}_reuse", arm.name()), build);
         }
     }
 }

@@ -52,6 +52,21 @@ pub struct Segment {
     pub prismatic: bool,
     /// Index of the joint in [`Chain::joints`].
     pub joint: usize,
+    /// Structure the kinematics exploit (exact tests, precomputed here): the placement rotation is
+    /// the identity; the axis is `±e_k` (`Some((k, ±1))`).
+    pub(crate) rot_identity: bool,
+    pub(crate) principal: Option<(usize, f64)>,
+}
+
+impl Segment {
+    fn new(placement: Transform, axis: Vec3<f64>, prismatic: bool, joint: usize) -> Self {
+        let rot_identity = placement.rot == IDENTITY;
+        let principal = (0..3).find_map(|k| {
+            let others_zero = (0..3).all(|i| i == k || axis[i] == 0.0);
+            (others_zero && axis[k].abs() == 1.0).then_some((k, axis[k]))
+        });
+        Segment { placement, axis, prismatic, joint, rot_identity, principal }
+    }
 }
 
 /// An immutable serial kinematic chain.
@@ -125,12 +140,7 @@ impl Chain {
                     acc = acc.then(&motion);
                 }
                 (kind, None) => {
-                    segments.push(Segment {
-                        placement: acc,
-                        axis: j.axis,
-                        prismatic: kind == JointKind::Prismatic,
-                        joint: index,
-                    });
+                    segments.push(Segment::new(acc, j.axis, kind == JointKind::Prismatic, index));
                     acc = Transform::IDENTITY;
                 }
             }

@@ -56,10 +56,21 @@ pub fn forward<T: Scalar>(chain: &Chain, q: &[T], frames: &mut [Frame<T>]) {
     for (k, seg) in chain.segments().iter().enumerate() {
         let t = mat_vec(&r, &lift3(&seg.placement.trans));
         p = [p[0] + t[0], p[1] + t[1], p[2] + t[2]];
-        r = mat_mul_f64(&r, &seg.placement.rot);
+        if !seg.rot_identity {
+            r = mat_mul_f64(&r, &seg.placement.rot);
+        }
         if seg.prismatic {
             let a = mat_vec(&r, &lift3(&seg.axis));
             p = add_scaled(&p, q[k], &a);
+        } else if let Some((axis, sign)) = seg.principal {
+            // r · Rot(±e_axis, q): only the two columns orthogonal to the axis change.
+            let (s, co) = (q[k] * sign).sin_cos();
+            let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+            for row in r.iter_mut() {
+                let (ra, rb) = (row[a], row[b]);
+                row[a] = ra * co + rb * s;
+                row[b] = rb * co - ra * s;
+            }
         } else {
             r = mat_mul(&r, &axis_angle(&seg.axis, q[k]));
         }

@@ -39,6 +39,8 @@ pub struct LuSolver {
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
     mem: MemBuffer,
+    /// Whether `lu`, `perm`, `perm_inv` hold a usable factor.
+    factored: bool,
 }
 
 impl std::fmt::Debug for LuSolver {
@@ -59,18 +61,28 @@ impl LuSolver {
             perm: vec![0; n],
             perm_inv: vec![0; n],
             mem: MemBuffer::new(req),
+            factored: false,
         }
     }
 
-    /// Solves `a · x = b` in place (`b` becomes `x`). Returns the ratio `min |u_ii| / max |u_ii|` of the
-    /// factor's pivots, a cheap conditioning indicator; `None` (and `b` untouched) when a pivot is zero
-    /// or the result is not finite.
+    /// Solves `a · x = b` in place (`b` becomes `x`): [`Self::factor`] then [`Self::solve_factored`].
+    /// Returns the ratio `min |u_ii| / max |u_ii|` of the factor's pivots, a cheap conditioning
+    /// indicator; `None` (and `b` untouched) when a pivot is zero or the result is not finite.
     pub fn solve(&mut self, a: &DMatrix<f64>, b: &mut [f64]) -> Option<f64> {
+        let ratio = self.factor(a)?;
+        self.solve_factored(b).then_some(ratio)
+    }
+
+    /// Factors `a = P⁻¹ L U` and keeps the factor for [`Self::solve_factored`]. Returns the pivot
+    /// ratio `min |u_ii| / max |u_ii|`, or `None` when a pivot is zero or not finite (the kept factor
+    /// is then unusable).
+    pub fn factor(&mut self, a: &DMatrix<f64>) -> Option<f64> {
         let n = self.n;
         debug_assert_eq!(a.shape(), (n, n));
+        self.factored = false;
         self.lu.copy_from_slice(a.as_slice());
         let mut lu = MatMut::from_column_major_slice_mut(&mut self.lu, n, n);
-        let (_, perm) = factor::lu_in_place(
+        factor::lu_in_place(
             lu.as_mut(),
             &mut self.perm,
             &mut self.perm_inv,
@@ -87,15 +99,27 @@ impl LuSolver {
         if !(umin > 0.0 && umin.is_finite() && umax.is_finite()) {
             return None;
         }
+        self.factored = true;
+        Some(umin / umax)
+    }
+
+    /// Solves with the kept factor of the last successful [`Self::factor`], in place. `false` (and `b`
+    /// untouched) when there is no factor or the result is not finite.
+    pub fn solve_factored(&mut self, b: &mut [f64]) -> bool {
+        if !self.factored {
+            return false;
+        }
+        let n = self.n;
         self.rhs.copy_from_slice(b);
         let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, n, 1);
-        let lu = lu.as_ref();
+        let lu = faer::MatRef::from_column_major_slice(&self.lu, n, n);
+        let perm = faer::perm::PermRef::new_checked(&self.perm, &self.perm_inv, n);
         solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, MemStack::new(&mut self.mem));
         if self.rhs.iter().any(|v| !v.is_finite()) {
-            return None;
+            return false;
         }
         b.copy_from_slice(&self.rhs);
-        Some(umin / umax)
+        true
     }
 }
 

@@ -39,7 +39,7 @@ use crate::extended::Problem;
 use crate::objective::{JointLimits, MinDisplacement, Objective, Posture};
 use crate::path::Path;
 use crate::scalar::{Mat3, Vec3, rpy_matrix};
-use crate::solver::{Rule, Settings};
+use crate::solver::{JacobianPolicy, Rule, Settings};
 use crate::task::Task;
 
 /// A scenario document with its variants, before a variant is chosen.
@@ -291,11 +291,21 @@ pub struct SolverSpec {
     /// Iteration limit N_max.
     #[serde(default = "fifty")]
     pub n_max: usize,
+    /// When Newton rebuilds `J_e`: `every_iteration` (default, eq. 18) or `reuse` (chord steps with
+    /// the last factor while they contract; see [`crate::solver`]).
+    #[serde(default)]
+    pub jacobian: JacobianPolicy,
 }
 
 impl Default for SolverSpec {
     fn default() -> Self {
-        SolverSpec { rule: Rule::Newton, eta: 1.0, eps_lim: 1e-6, n_max: 50 }
+        SolverSpec {
+            rule: Rule::Newton,
+            eta: 1.0,
+            eps_lim: 1e-6,
+            n_max: 50,
+            jacobian: JacobianPolicy::default(),
+        }
     }
 }
 
@@ -502,6 +512,7 @@ impl Scenario {
             eta: s.solver.eta,
             eps_lim: s.solver.eps_lim,
             n_max: s.solver.n_max,
+            jacobian: s.solver.jacobian,
             ..Settings::default()
         };
         settings.validate().map_err(|e| self.err(format!("solver: {e}")))?;

@@ -9,6 +9,15 @@
 //! inversion-free:  Δq_c = J_eᵀ ε_c · (ε_cᵀ ε_c) / (2 ‖J_eᵀ ε_c‖²)      (eqs. 22–23)
 //! ```
 //!
+//! **Jacobian reuse** ([`JacobianPolicy::Reuse`], Newton only): the LU factor of the last `J_e` (from
+//! this or an earlier sample) is kept, and a correction `Δq = J_e,old⁻¹ ε` (a chord step) is tried
+//! first. It is accepted when it lowers `‖ε‖₂`; when it does not reach `ε_lim` (or is rejected) the
+//! next correction rebuilds `J_e` at the current iterate (a full Newton step), so at most one chord
+//! step is taken per `J_e` and sample and the factor never grows old. The fixed point and the stopping test are the same, so a converged
+//! sample satisfies `‖ε‖₂ < ε_lim` exactly as with [`JacobianPolicy::EveryIteration`]; only the cost
+//! changes (most samples need one chord step and no `J_e` at all). [`Report::jacobians`] counts the
+//! `J_e` evaluations.
+//!
 //! Non-convergence is a [`Status`], never an error. A singular or ill-conditioned `J_e` never produces
 //! NaN: Newton falls back to the inversion-free step for that iteration; a rank-deficient task Jacobian
 //! (kinematic singularity: the null space is undefined) stops with [`Status::Singular`]. The solver's
@@ -42,6 +51,27 @@ impl Rule {
     }
 }
 
+/// When Newton rebuilds `J_e`: a closed set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianPolicy {
+    /// At every correction (eq. 18 as printed).
+    #[default]
+    EveryIteration,
+    /// Keep the last factor while the chord steps contract (module documentation).
+    Reuse,
+}
+
+impl JacobianPolicy {
+    /// The name used in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            JacobianPolicy::EveryIteration => "every_iteration",
+            JacobianPolicy::Reuse => "reuse",
+        }
+    }
+}
+
 /// Solver settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
@@ -55,12 +85,21 @@ pub struct Settings {
     pub n_max: usize,
     /// Newton falls back to the inversion-free step when the LU pivot ratio of `J_e` is below this.
     pub pivot_ratio_min: f64,
+    /// When Newton rebuilds `J_e` (ignored by the inversion-free rule).
+    pub jacobian: JacobianPolicy,
 }
 
 impl Default for Settings {
-    /// The reference settings: Newton, η = 1, ε_lim = 1e-6, N_max = 50.
+    /// The reference settings: Newton with `J_e` at every correction, η = 1, ε_lim = 1e-6, N_max = 50.
     fn default() -> Self {
-        Settings { rule: Rule::Newton, eta: 1.0, eps_lim: 1e-6, n_max: 50, pivot_ratio_min: 1e-13 }
+        Settings {
+            rule: Rule::Newton,
+            eta: 1.0,
+            eps_lim: 1e-6,
+            n_max: 50,
+            pivot_ratio_min: 1e-13,
+            jacobian: JacobianPolicy::EveryIteration,
+        }
     }
 }
 
@@ -120,6 +159,8 @@ pub struct Report {
     pub status: Status,
     /// Newton iterations that fell back to the inversion-free step.
     pub fallbacks: usize,
+    /// `J_e` evaluations (one per correction unless [`JacobianPolicy::Reuse`]).
+    pub jacobians: usize,
 }
 
 /// The solver: settings, the reference null-space basis `N₀` and a preallocated workspace.
@@ -133,6 +174,14 @@ pub struct Solver {
     q_try: Vec<f64>,
     scratch: Vec<f64>,
     refreshes: usize,
+    /// Whether `lu` holds a usable factor of a recent `J_e` (for [`JacobianPolicy::Reuse`]).
+    lu_valid: bool,
+}
+
+/// The outcome of a chord step.
+enum Chord {
+    Accepted { converged: bool },
+    Rejected,
 }
 
 /// Below this column norm the carried basis is replaced by a fresh SVD basis.
@@ -154,6 +203,7 @@ impl Solver {
             q_try: vec![0.0; n],
             scratch: vec![0.0; n],
             refreshes: 0,
+            lu_valid: false,
         };
         let target = Target::at([0.0; 3]);
         let ctx = EvalContext { target: &target, q_prev: q0, t: 0.0 };
@@ -197,6 +247,8 @@ impl Solver {
             self.n0.set_column(c, &basis.column(c));
         }
         self.refreshes += 1;
+        // A new basis changes the optimality rows of J_e: an old factor no longer approximates it.
+        self.lu_valid = false;
         Ok(())
     }
 
@@ -212,8 +264,13 @@ impl Solver {
         problem.objective.begin_sample(sample);
         let st = self.settings;
         let m = problem.task.dim();
-        let mut report =
-            Report { iterations: 0, residual: f64::NAN, status: Status::NonFinite, fallbacks: 0 };
+        let mut report = Report {
+            iterations: 0,
+            residual: f64::NAN,
+            status: Status::NonFinite,
+            fallbacks: 0,
+            jacobians: 0,
+        };
         if !target.is_finite() || q.iter().any(|v| !v.is_finite()) {
             return report;
         }
@@ -238,6 +295,8 @@ impl Solver {
             report.status = Status::Singular;
             return report;
         }
+        let reuse = st.rule == Rule::Newton && st.jacobian == JacobianPolicy::Reuse;
+        let mut fresh = !self.lu_valid;
         loop {
             let res = self.ext.residual_norm();
             report.residual = res;
@@ -253,14 +312,30 @@ impl Solver {
                 report.status = Status::IterationLimit;
                 return report;
             }
+            if reuse && !fresh {
+                match self.chord_step(problem, &ctx, q, res) {
+                    Chord::Accepted { converged } => {
+                        report.iterations += 1;
+                        fresh = !converged;
+                        continue;
+                    }
+                    // Not a descent (or not computable): rebuild J_e at q below, which also
+                    // restores ε(q) in `self.ext`.
+                    Chord::Rejected => {}
+                }
+            }
+            report.jacobians += 1;
             if self.ext.full(problem, &ctx, &self.n0, q).is_err() {
                 report.status = Status::Singular;
                 return report;
             }
             let newton_ok = st.rule == Rule::Newton && {
                 self.dq.copy_from_slice(&self.ext.residual);
-                matches!(self.lu.solve(&self.ext.je, &mut self.dq), Some(r) if r >= st.pivot_ratio_min)
+                let ratio = self.lu.factor(&self.ext.je);
+                self.lu_valid = matches!(ratio, Some(r) if r >= st.pivot_ratio_min);
+                self.lu_valid && self.lu.solve_factored(&mut self.dq)
             };
+            fresh = !self.lu_valid;
             if st.rule == Rule::Newton && !newton_ok {
                 report.fallbacks += 1;
             }
@@ -294,6 +369,32 @@ impl Solver {
             q.copy_from_slice(&self.q_try);
             report.iterations += 1;
         }
+    }
+
+    /// One chord step with the kept factor from `q` (whose `‖ε‖₂` is `res`, evaluated in `self.ext`):
+    /// `q ← q + η J_e,old⁻¹ ε` when that lowers `‖ε‖₂`; otherwise `q` is kept (and `self.ext` holds
+    /// the rejected iterate's values).
+    fn chord_step(&mut self, problem: &mut Problem, ctx: &EvalContext<'_>, q: &mut [f64], res: f64) -> Chord {
+        self.dq.copy_from_slice(&self.ext.residual);
+        if !self.lu.solve_factored(&mut self.dq) {
+            self.lu_valid = false;
+            return Chord::Rejected;
+        }
+        let eta = self.settings.eta;
+        for j in 0..q.len() {
+            self.q_try[j] = q[j] + eta * self.dq[j];
+        }
+        if self.q_try.iter().any(|v| !v.is_finite())
+            || self.ext.value(problem, ctx, &self.n0, &self.q_try).is_err()
+        {
+            return Chord::Rejected;
+        }
+        let new = self.ext.residual_norm();
+        if !(new < res) {
+            return Chord::Rejected;
+        }
+        q.copy_from_slice(&self.q_try);
+        Chord::Accepted { converged: new < self.settings.eps_lim }
     }
 
     /// `Δq = J_eᵀ ε (εᵀε) / (2‖J_eᵀ ε‖²)` into `self.dq`; false when `J_eᵀ ε = 0`.

@@ -192,7 +192,7 @@ pub fn arm_obstacles(chain: &Chain, q0: &[f64], count: usize) -> Vec<ObstacleCon
 
 /// A 6-D pose tracker on `chain` from `q0` with the minimum-displacement objective and `obstacles`
 /// obstacles (see [`arm_obstacles`]); Newton, η = 1, ε_lim = 1e-6, N_max = 50.
-pub fn arm_tracker(chain: &Chain, q0: &[f64], obstacles: usize) -> Tracker {
+pub fn arm_tracker(chain: &Chain, q0: &[f64], obstacles: usize, settings: Settings) -> Tracker {
     let n = chain.dof();
     let mut objective = Objective::new().with(1.0, MinDisplacement::new(vec![1.0; n]).unwrap()).unwrap();
     for o in arm_obstacles(chain, q0, obstacles) {
@@ -200,7 +200,7 @@ pub fn arm_tracker(chain: &Chain, q0: &[f64], obstacles: usize) -> Tracker {
     }
     let (p0, r0) = tip(chain, q0);
     let problem = Problem { chain: chain.clone(), task: Task::Pose, objective };
-    Tracker::new(problem, Settings::default(), arm_path(&p0), ARM_DT, q0, Some(r0)).unwrap()
+    Tracker::new(problem, settings, arm_path(&p0), ARM_DT, q0, Some(r0)).unwrap()
 }
 
 /// Runs a whole path once and prints the solver statistics (iterations, statuses, violated
