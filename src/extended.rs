@@ -176,6 +176,11 @@ impl Extended {
         self.kin_valid = false;
     }
 
+    /// The frames of the last chain-rule evaluation when it was at exactly `q` (bitwise), else `None`.
+    pub fn frames_at(&self, q: &[f64]) -> Option<&[Frame<f64>]> {
+        (self.kin_valid && self.kin_q == q).then(|| self.kin.frames())
+    }
+
     /// How the default entry points differentiate.
     pub fn derivatives(&self) -> Derivatives {
         self.mode

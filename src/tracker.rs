@@ -215,7 +215,11 @@ impl Tracker {
         let report = self.solver.solve(&mut self.problem, &target, &sample, &mut self.q);
         let micros = start.elapsed().as_secs_f64() * 1e6;
         let n = self.problem.dof();
-        forward(&self.problem.chain, &self.q, &mut self.frames);
+        // The solver's last evaluation is usually at the returned q: reuse its frames.
+        match self.solver.extended().frames_at(&self.q) {
+            Some(f) => self.frames.copy_from_slice(f),
+            None => forward(&self.problem.chain, &self.q, &mut self.frames),
+        }
         let error = self.problem.task.error(&target, &self.frames[n]);
         let check = self.problem.objective.check(&TermContext {
             q: &self.q,

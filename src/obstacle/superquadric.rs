@@ -180,6 +180,31 @@ fn even(n: u32) -> i32 {
     (2 * n.min(MAX_EXPONENT_N)) as i32
 }
 
+/// `n` clamped to [`MAX_EXPONENT_N`] (for unvalidated input), the half of the even power `2n`.
+#[inline(always)]
+fn half(n: u32) -> u32 {
+    n.min(MAX_EXPONENT_N)
+}
+
+/// `u^{2n}` by repeated squaring of `u²`: plain products, so derivative parts follow exactly and no
+/// libm/compiler-rt `powi` call is made (at most `2·log₂(n) + 2` products).
+#[inline(always)]
+fn pow_even<T: Scalar>(u: T, n: u32) -> T {
+    let mut base = u * u;
+    let mut acc = T::one();
+    let mut e = n;
+    loop {
+        if e & 1 == 1 {
+            acc = acc * base;
+        }
+        e >>= 1;
+        if e == 0 {
+            return acc;
+        }
+        base = base * base;
+    }
+}
+
 /// `u²`.
 #[inline(always)]
 fn sq<T: Scalar>(u: T) -> T {
@@ -202,40 +227,40 @@ impl Superquadric {
             Superquadric::Ellipsoid { a, b, c } => sq(x[0] / a) + sq(x[1] / b) + sq(x[2] / c) - one,
             Superquadric::Sphere { r } => (sq(x[0]) + sq(x[1]) + sq(x[2])) / (r * r) - one,
             Superquadric::Even { a, b, c, n } => {
-                let p = even(n);
-                (x[0] / a).powi(p) + (x[1] / b).powi(p) + (x[2] / c).powi(p) - one
+                let p = half(n);
+                pow_even(x[0] / a, p) + pow_even(x[1] / b, p) + pow_even(x[2] / c, p) - one
             }
             Superquadric::Cylindrical { r, h, n } => {
-                (sq(x[0]) + sq(x[1])) / (r * r) + (x[2] / h).powi(even(n)) - one
+                (sq(x[0]) + sq(x[1])) / (r * r) + pow_even(x[2] / h, half(n)) - one
             }
             Superquadric::General { a, b, c, l, m, n } => {
-                (x[0] / a).powi(even(l)) + (x[1] / b).powi(even(m)) + (x[2] / c).powi(even(n)) - one
+                pow_even(x[0] / a, half(l)) + pow_even(x[1] / b, half(m)) + pow_even(x[2] / c, half(n)) - one
             }
             Superquadric::Trapezoid { a, m, d, c, n } => {
-                let p = even(n);
+                let p = half(n);
                 let w = x[0] * m + d;
-                (x[0] / a).powi(p) + (x[1] / w).powi(p) + (x[2] / c).powi(p) - one
+                pow_even(x[0] / a, p) + pow_even(x[1] / w, p) + pow_even(x[2] / c, p) - one
             }
             Superquadric::Pyramid { m1, d1, m2, d2, c, n } => {
-                let p = even(n);
+                let p = half(n);
                 let w1 = x[2] * m1 + d1;
                 let w2 = x[2] * m2 + d2;
-                (x[0] / w1).powi(p) + (x[1] / w2).powi(p) + (x[2] / c).powi(p) - one
+                pow_even(x[0] / w1, p) + pow_even(x[1] / w2, p) + pow_even(x[2] / c, p) - one
             }
             Superquadric::Cone { m, d, c, n } => {
                 let w = x[2] * m + d;
-                (sq(x[0]) + sq(x[1])) / sq(w) + (x[2] / c).powi(even(n)) - one
+                (sq(x[0]) + sq(x[1])) / sq(w) + pow_even(x[2] / c, half(n)) - one
             }
             Superquadric::Ellipse { a, b } => sq(x[0] / a) + sq(x[1] / b) - one,
             Superquadric::Circle { r } => (sq(x[0]) + sq(x[1])) / (r * r) - one,
             Superquadric::SuperEllipse { a, b, n } => {
-                let p = even(n);
-                (x[0] / a).powi(p) + (x[1] / b).powi(p) - one
+                let p = half(n);
+                pow_even(x[0] / a, p) + pow_even(x[1] / b, p) - one
             }
             Superquadric::Trapezoid2d { a, m, d, n } => {
-                let p = even(n);
+                let p = half(n);
                 let w = x[0] * m + d;
-                (x[0] / a).powi(p) + (x[1] / w).powi(p) - one
+                pow_even(x[0] / a, p) + pow_even(x[1] / w, p) - one
             }
         }
     }
