@@ -390,7 +390,7 @@ impl Solver {
             return Chord::Rejected;
         }
         let new = self.ext.residual_norm();
-        if !(new < res) {
+        if !new.is_finite() || new >= res {
             return Chord::Rejected;
         }
         q.copy_from_slice(&self.q_try);

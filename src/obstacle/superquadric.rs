@@ -195,7 +195,7 @@ fn pow_even<T: Scalar>(u: T, n: u32) -> T {
     let mut e = n;
     loop {
         if e & 1 == 1 {
-            acc = acc * base;
+            acc *= base;
         }
         e >>= 1;
         if e == 0 {
