@@ -18,6 +18,7 @@
 //! start_angle = 1.5707963267948966
 //! [solver]
 //! rule = "newton"                  # newton | inversion_free
+//! jacobian = "every_iteration"     # every_iteration | reuse (Newton's chord steps, see crate::solver)
 //! [[objective]]
 //! kind = "min_displacement"        # min_displacement | posture | joint_limits | …
 //! [variants.inversion_free]

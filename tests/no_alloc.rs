@@ -6,16 +6,26 @@
     reason = "a global allocator that counts allocations must implement the unsafe GlobalAlloc trait"
 )]
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
 static COUNT: AtomicUsize = AtomicUsize::new(0);
-static ARMED: AtomicBool = AtomicBool::new(false);
+
+thread_local! {
+    // Only the test's own thread is watched: the test harness's threads may allocate meanwhile.
+    // (A `const` thread-local `Cell` needs no allocation and no destructor.)
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn armed() -> bool {
+    ARMED.try_with(Cell::get).unwrap_or(false)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.load(Ordering::Relaxed) {
+        if armed() {
             COUNT.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.alloc(layout) }
@@ -24,7 +34,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ARMED.load(Ordering::Relaxed) {
+        if armed() {
             COUNT.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.realloc(ptr, layout, new_size) }
@@ -52,11 +62,11 @@ fn allocations_per_run(name: &str, variant: &str) -> (usize, usize) {
     }
     let mut steps = 0;
     COUNT.store(0, Ordering::SeqCst);
-    ARMED.store(true, Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
     while t.step().is_some() {
         steps += 1;
     }
-    ARMED.store(false, Ordering::SeqCst);
+    ARMED.with(|a| a.set(false));
     (COUNT.load(Ordering::SeqCst), steps)
 }
 
@@ -65,6 +75,7 @@ fn tracking_with_obstacles_allocates_nothing_per_sample() {
     // One test function: the counter is global, tests in one binary would share it.
     for (name, variant) in [
         ("s61_euclid_limited", "avoid"),
+        ("s61_euclid_limited", "reuse"),
         ("s622_superquadric_rect_limited", "avoid"),
         ("s621_pseudo_circle_internal", "avoid"),
         ("s64_moving_linear", "avoid"),

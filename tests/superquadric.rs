@@ -485,3 +485,27 @@ fn scenario_syntax() {
         assert_eq!(toml::from_str::<Superquadric>(&text).unwrap(), s);
     }
 }
+
+/// The even powers of the surface functions (repeated squaring inside `surface`) agree with
+/// `f64::powi` for every exponent and many seeded points, and their dual parts with the analytic
+/// derivative `2n·u^{2n−1}/a`.
+#[test]
+fn even_powers_match_powi_and_their_derivative() {
+    let mut rng = ChaCha8Rng::seed_from_u64(64);
+    let mut next = || rng.random_range(-1.2..1.2);
+    for n in 1..=64u32 {
+        let (a, b, c) = (0.7, 0.5, 0.3);
+        let shape = Superquadric::Even { a, b, c, n };
+        for _ in 0..50 {
+            let x = [next(), next(), next()];
+            let p = 2 * n as i32;
+            let want = (x[0] / a).powi(p) + (x[1] / b).powi(p) + (x[2] / c).powi(p) - 1.0;
+            let got = shape.value(&x);
+            assert!((got - want).abs() <= 1e-13 * want.abs().max(1.0), "n = {n}: {got} vs {want}");
+            let xd = [Dual64::new(x[0], 1.0), Dual64::from(x[1]), Dual64::from(x[2])];
+            let d = shape.surface(&xd).eps;
+            let dwant = f64::from(p) * (x[0] / a).powi(p - 1) / a;
+            assert!((d - dwant).abs() <= 1e-12 * dwant.abs().max(1.0), "n = {n}: d {d} vs {dwant}");
+        }
+    }
+}
