@@ -19,6 +19,7 @@
 //! [solver]
 //! rule = "newton"                  # newton | inversion_free
 //! jacobian = "every_iteration"     # every_iteration | reuse (Newton's chord steps, see crate::solver)
+//! warm_start = "previous"          # previous | linear | quadratic (extrapolated first iterate)
 //! [[objective]]
 //! kind = "min_displacement"        # min_displacement | posture | joint_limits | …
 //! [variants.inversion_free]
@@ -40,7 +41,7 @@ use crate::extended::Problem;
 use crate::objective::{JointLimits, MinDisplacement, Objective, Posture};
 use crate::path::Path;
 use crate::scalar::{Mat3, Vec3, rpy_matrix};
-use crate::solver::{JacobianPolicy, Rule, Settings};
+use crate::solver::{JacobianPolicy, Rule, Settings, WarmStart};
 use crate::task::Task;
 
 /// A scenario document with its variants, before a variant is chosen.
@@ -296,6 +297,10 @@ pub struct SolverSpec {
     /// the last factor while they contract; see [`crate::solver`]).
     #[serde(default)]
     pub jacobian: JacobianPolicy,
+    /// First iterate of each sample: `previous` (default), `linear` or `quadratic` extrapolation of
+    /// the previous solutions (see [`crate::solver::WarmStart`]).
+    #[serde(default)]
+    pub warm_start: WarmStart,
 }
 
 impl Default for SolverSpec {
@@ -306,6 +311,7 @@ impl Default for SolverSpec {
             eps_lim: 1e-6,
             n_max: 50,
             jacobian: JacobianPolicy::default(),
+            warm_start: WarmStart::default(),
         }
     }
 }
@@ -514,6 +520,7 @@ impl Scenario {
             eps_lim: s.solver.eps_lim,
             n_max: s.solver.n_max,
             jacobian: s.solver.jacobian,
+            warm_start: s.solver.warm_start,
             ..Settings::default()
         };
         settings.validate().map_err(|e| self.err(format!("solver: {e}")))?;

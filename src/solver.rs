@@ -12,8 +12,8 @@
 //! **Jacobian reuse** ([`JacobianPolicy::Reuse`], Newton only): the LU factor of the last `J_e` (from
 //! this or an earlier sample) is kept, and a correction `Δq = J_e,old⁻¹ ε` (a chord step) is tried
 //! first. It is accepted when it lowers `‖ε‖₂`; when it does not reach `ε_lim` (or is rejected) the
-//! next correction rebuilds `J_e` at the current iterate (a full Newton step), so at most one chord
-//! step is taken per `J_e` and sample and the factor never grows old. The fixed point and the stopping test are the same, so a converged
+//! sample continues with full Newton steps (`J_e` rebuilt at every further correction), so at most
+//! one chord step is taken per sample; a factor is kept for as long as its chord steps converge. The fixed point and the stopping test are the same, so a converged
 //! sample satisfies `‖ε‖₂ < ε_lim` exactly as with [`JacobianPolicy::EveryIteration`]; only the cost
 //! changes (most samples need one chord step and no `J_e` at all). [`Report::jacobians`] counts the
 //! `J_e` evaluations.
@@ -87,6 +87,45 @@ pub struct Settings {
     pub pivot_ratio_min: f64,
     /// When Newton rebuilds `J_e` (ignored by the inversion-free rule).
     pub jacobian: JacobianPolicy,
+    /// How [`crate::tracker::Tracker`] starts each sample's iteration (the solver itself starts from
+    /// whatever `q` it is given).
+    pub warm_start: WarmStart,
+}
+
+/// The first iterate of a path sample: a closed set. The extrapolations use the solutions of the
+/// previous samples (`q_{k−1}`, `q_{k−2}`, `q_{k−3}`) and apply only when those samples converged;
+/// otherwise the previous solution is used. The solved equations and the stopping test are the
+/// same, so only the number of corrections changes; `q_prev` of the objective terms stays `q_{k−1}`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarmStart {
+    /// `q_{k−1}` (the paper's choice).
+    #[default]
+    Previous,
+    /// `2 q_{k−1} − q_{k−2}` (error `O(Δt²)` on a smooth joint trajectory).
+    Linear,
+    /// `3 q_{k−1} − 3 q_{k−2} + q_{k−3}` (error `O(Δt³)`).
+    Quadratic,
+}
+
+impl WarmStart {
+    /// The name used in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            WarmStart::Previous => "previous",
+            WarmStart::Linear => "linear",
+            WarmStart::Quadratic => "quadratic",
+        }
+    }
+
+    /// How many earlier solutions the extrapolation needs besides `q_{k−1}`.
+    pub fn history(self) -> usize {
+        match self {
+            WarmStart::Previous => 0,
+            WarmStart::Linear => 1,
+            WarmStart::Quadratic => 2,
+        }
+    }
 }
 
 impl Default for Settings {
@@ -99,6 +138,7 @@ impl Default for Settings {
             n_max: 50,
             pivot_ratio_min: 1e-13,
             jacobian: JacobianPolicy::EveryIteration,
+            warm_start: WarmStart::Previous,
         }
     }
 }
@@ -335,7 +375,9 @@ impl Solver {
                 self.lu_valid = matches!(ratio, Some(r) if r >= st.pivot_ratio_min);
                 self.lu_valid && self.lu.solve_factored(&mut self.dq)
             };
-            fresh = !self.lu_valid;
+            // Within a sample, once J_e was rebuilt the remaining corrections are plain Newton steps
+            // (a chord step is only tried first, with a factor from an earlier sample).
+            fresh = true;
             if st.rule == Rule::Newton && !newton_ok {
                 report.fallbacks += 1;
             }

@@ -14,7 +14,7 @@ use crate::kinematics::{Frame, forward};
 use crate::objective::{SampleInfo, TermContext};
 use crate::path::Path;
 use crate::scalar::{IDENTITY, Mat3};
-use crate::solver::{Report, Settings, Solver, Status};
+use crate::solver::{Report, Settings, Solver, Status, WarmStart};
 use crate::task::{Target, Task, TaskError, orientation_error};
 
 /// Something evaluated at every solved sample on the solution's frames, e.g. the exact clearance.
@@ -200,6 +200,34 @@ impl Tracker {
         self.total == 0
     }
 
+    /// Replaces `self.q` (= `q_{k−1}`) by the extrapolation of [`Settings::warm_start`] when the
+    /// samples it uses were solved and converged.
+    fn extrapolate_warm_start(&mut self) {
+        let mode = self.solver.settings().warm_start;
+        let h = mode.history();
+        let done = self.traj.samples.len(); // samples 0 … k−1 recorded
+        if h == 0 || done < h + 2 {
+            return;
+        }
+        let converged = self.traj.samples[done - 1 - h..]
+            .iter()
+            .all(|s| s.report.is_some_and(|r| r.status == Status::Converged));
+        if !converged {
+            return;
+        }
+        let n = self.traj.n;
+        let at = |back: usize| &self.traj.q[(done - 1 - back) * n..(done - back) * n];
+        let (q1, q2) = (at(1), at(2));
+        for j in 0..n {
+            let q0 = self.q[j];
+            self.q[j] = match mode {
+                WarmStart::Previous => q0,
+                WarmStart::Linear => 2.0 * q0 - q1[j],
+                WarmStart::Quadratic => 3.0 * q0 - 3.0 * q1[j] + q2[j],
+            };
+        }
+    }
+
     /// Solves the next sample; `None` when the path is done.
     pub fn step(&mut self) -> Option<Sample> {
         if self.k >= self.total {
@@ -210,6 +238,7 @@ impl Tracker {
         let t = k as f64 * self.dt;
         let target = Target { position: self.path.position(k, self.dt), rotation: self.rotation };
         self.q_prev.copy_from_slice(&self.q);
+        self.extrapolate_warm_start();
         let sample = SampleInfo { k, t, q_prev: &self.q_prev };
         let start = Instant::now();
         let report = self.solver.solve(&mut self.problem, &target, &sample, &mut self.q);

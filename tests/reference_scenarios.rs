@@ -47,3 +47,44 @@ fn moving_obstacle_with_fixed_end_effector_keeps_the_error_below_a_micrometre() 
     assert!(s.ee_error_max <= 1e-6, "steady end-effector error {}", s.ee_error_max);
     assert!(s.clearance_min.unwrap() > 0.0);
 }
+
+/// Newton with Jacobian reuse (`reuse`) and with the quadratic warm start as well (`fast`) solve the
+/// same equations to the same tolerance: every avoidance property holds, the joint trajectories agree
+/// with the every-iteration Newton run, and they need fewer `J_e`.
+#[test]
+fn jacobian_reuse_and_extrapolated_warm_start_reach_the_same_solutions() {
+    let run = |name: &str, variant: &str| {
+        suite::run(&suite::builtin(name).unwrap().resolve(Some(variant)).unwrap()).unwrap()
+    };
+    for name in OBSTACLE_SCENARIOS.iter().chain(["s63_cyclic_free"].iter()) {
+        let base_variant = if *name == "s63_cyclic_free" { "newton" } else { "avoid" };
+        let base = run(name, base_variant);
+        let jacobians = |r: &elude::suite::RunOutput| -> usize {
+            r.trajectory.samples.iter().filter_map(|s| s.report.map(|r| r.jacobians)).sum()
+        };
+        for variant in ["reuse", "fast"] {
+            let r = run(name, variant);
+            let s = &r.summary;
+            assert!(s.converged_all, "{name}/{variant}: {:?}", s.statuses);
+            assert_eq!(s.nmax_hits, 0, "{name}/{variant}");
+            assert!(s.ee_error_max <= 1e-6, "{name}/{variant}: ee_error_max {}", s.ee_error_max);
+            if let (Some(a), Some(b)) = (s.clearance_min, base.summary.clearance_min) {
+                assert!(a > 0.0, "{name}/{variant} collides");
+                assert!((a - b).abs() < 1e-4, "{name}/{variant}: clearance {a} vs {b}");
+            }
+            let dq =
+                r.trajectory.q.iter().zip(&base.trajectory.q).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            // Minimum displacement is neutrally stable along the self-motion: differences within
+            // ε_lim accumulate along the path (s63 runs 15000 samples, ~1e-6 each), elsewhere
+            // the obstacle terms pin the self-motion down.
+            let bound = if *name == "s63_cyclic_free" { 2e-2 } else { 1e-3 };
+            assert!(dq < bound, "{name}/{variant}: joint trajectories differ by {dq} rad");
+            assert!(
+                jacobians(&r) < jacobians(&base),
+                "{name}/{variant}: {} vs {} J_e",
+                jacobians(&r),
+                jacobians(&base)
+            );
+        }
+    }
+}
