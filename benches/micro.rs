@@ -1,7 +1,9 @@
 //! Micro-benchmarks of the per-iteration kernels: forward kinematics (`kinematics::forward`), the
 //! geometric Jacobian (`kinematics::jacobian`, which allocates its result), the extended value `F`
-//! (`Extended::value`: first-order dual passes) and `F` with `J_e` (`Extended::full`: hyper-dual
-//! passes), at the initial configuration of each problem.
+//! (`Extended::value`: one forward pass with exact frame derivatives, the terms' gradients, the
+//! reduced gradient) and `F` with `J_e` (`Extended::full`: the same with second derivatives and the
+//! closed-form optimality rows), at the initial configuration of each problem, each call from
+//! scratch (no frames reused from the previous call).
 //!
 //! Ids `micro/<problem>/<kernel>`; problems: `4r_s61` (the 4R of `s61_euclid_limited`, one circle,
 //! Euclidean constraints), `arm7_<k>obs` and `panda_<k>obs` (6-D pose, k = 0 or 10 obstacles).
@@ -39,12 +41,16 @@ fn kernels(c: &mut Criterion, id: &str, t: &Tracker, rotation: elude::scalar::Ma
     let mut ext = Extended::new(n, p.task.dim());
     g.bench_function(format!("{id}/value"), |b| {
         b.iter(|| {
+            // Each call from scratch: without this the frames of the previous call at the same q
+            // would be reused.
+            ext.invalidate_kinematics();
             ext.value(p, &ctx, &n0, black_box(&q)).unwrap();
             black_box(&ext.residual);
         })
     });
     g.bench_function(format!("{id}/full"), |b| {
         b.iter(|| {
+            ext.invalidate_kinematics();
             ext.full(p, &ctx, &n0, black_box(&q)).unwrap();
             black_box(&ext.je);
         })
