@@ -13,10 +13,11 @@
 //! this or an earlier sample) is kept, and a correction `Δq = J_e,old⁻¹ ε` (a chord step) is tried
 //! first. It is accepted when it lowers `‖ε‖₂`; when it does not reach `ε_lim` (or is rejected) the
 //! sample continues with full Newton steps (`J_e` rebuilt at every further correction), so at most
-//! one chord step is taken per sample; a factor is kept for as long as its chord steps converge. The fixed point and the stopping test are the same, so a converged
-//! sample satisfies `‖ε‖₂ < ε_lim` exactly as with [`JacobianPolicy::EveryIteration`]; only the cost
-//! changes (most samples need one chord step and no `J_e` at all). [`Report::jacobians`] counts the
-//! `J_e` evaluations.
+//! one chord step is taken per sample; a factor is kept for as long as its chord steps converge.
+//! The fixed point and the stopping test are the same, so a converged sample satisfies
+//! `‖ε‖₂ < ε_lim` exactly as with [`JacobianPolicy::EveryIteration`]; only the cost changes (most
+//! samples need one chord step and no `J_e` at all). [`Report::jacobians`] counts the `J_e`
+//! evaluations.
 //!
 //! Non-convergence is a [`Status`], never an error. A singular or ill-conditioned `J_e` never produces
 //! NaN: Newton falls back to the inversion-free step for that iteration; a rank-deficient task Jacobian
@@ -58,7 +59,8 @@ pub enum JacobianPolicy {
     /// At every correction (eq. 18 as printed).
     #[default]
     EveryIteration,
-    /// Keep the last factor while the chord steps contract (module documentation).
+    /// Try a chord step with the last factor first, keep the factor while those steps converge
+    /// (module documentation).
     Reuse,
 }
 
