@@ -218,6 +218,9 @@ pub struct Solver {
     refreshes: usize,
     /// Whether `lu` holds a usable factor of a recent `J_e` (for [`JacobianPolicy::Reuse`]).
     lu_valid: bool,
+    /// The configuration of the last carry of `N₀` (`carried`: there was one).
+    q_carry: Vec<f64>,
+    carried: bool,
 }
 
 /// The outcome of a chord step.
@@ -225,6 +228,14 @@ enum Chord {
     Accepted { converged: bool },
     Rejected,
 }
+
+/// With [`JacobianPolicy::Reuse`], `N₀` is carried to a sample's warm start only when some joint
+/// moved by more than this (rad, or m for prismatic joints) since the last carry. In between,
+/// `N(q) = (I − J⁺J)N₀` is still an exact basis of ker J (the root of `F` does not depend on `N₀`),
+/// only slightly non-orthonormal, and a kept `J_e` factor stays consistent with the optimality rows.
+/// Every-iteration Newton carries at every sample, so its iterates, hence its results, depend on
+/// the path point only (with a posture objective, lap-to-lap repeatable to rounding).
+pub const CARRY_STEP: f64 = 0.01;
 
 /// Below this column norm the carried basis is replaced by a fresh SVD basis.
 const CARRY_MIN: f64 = 0.5;
@@ -246,6 +257,8 @@ impl Solver {
             scratch: vec![0.0; n],
             refreshes: 0,
             lu_valid: false,
+            q_carry: vec![0.0; n],
+            carried: false,
         };
         let target = Target::at([0.0; 3]);
         let ctx = EvalContext { target: &target, q_prev: q0, t: 0.0 };
@@ -318,9 +331,20 @@ impl Solver {
         }
         let ctx = EvalContext { target, q_prev: sample.q_prev, t: sample.t };
         self.ext.invalidate_kinematics();
-        // Iteration 0: carry N₀ to the warm start, then evaluate ε.
+        // Iteration 0: carry N₀ to the warm start (with Jacobian reuse only when the joints moved by
+        // more than CARRY_STEP since the last carry), then evaluate ε.
         self.ext.first_order(problem, &ctx, q);
-        match carry(self.ext.task_jacobian(), m, &mut self.n0, &mut self.scratch) {
+        let reuse = st.rule == Rule::Newton && st.jacobian == JacobianPolicy::Reuse;
+        let moved =
+            !reuse || !self.carried || q.iter().zip(&self.q_carry).any(|(a, b)| (a - b).abs() > CARRY_STEP);
+        let carried = if moved {
+            self.q_carry.copy_from_slice(q);
+            self.carried = true;
+            carry(self.ext.task_jacobian(), m, &mut self.n0, &mut self.scratch)
+        } else {
+            Ok(1.0)
+        };
+        match carried {
             Ok(quality) if quality >= CARRY_MIN => {}
             Ok(_) => {
                 if self.refresh_basis(m).is_err() {
@@ -337,7 +361,6 @@ impl Solver {
             report.status = Status::Singular;
             return report;
         }
-        let reuse = st.rule == Rule::Newton && st.jacobian == JacobianPolicy::Reuse;
         let mut fresh = !self.lu_valid;
         loop {
             let res = self.ext.residual_norm();
