@@ -66,23 +66,19 @@ impl FrameDerivatives {
     pub fn compute(&mut self, chain: &Chain, q: &[f64]) {
         let n = self.n;
         forward(chain, q, &mut self.frames);
+        // Column j of jp: ∂p_f/∂q_j = w_j × (p_f − o_j) (revolute) or w_j (prismatic) for f ≥ j;
+        // the entries f < j are zero and never written (set in `new`).
         for (j, seg) in chain.segments().iter().enumerate() {
             let r = &self.frames[j].r;
             let a = seg.axis;
-            self.axes[j] = std::array::from_fn(|i| r[i][0] * a[0] + r[i][1] * a[1] + r[i][2] * a[2]);
+            let w: Vec3<f64> = std::array::from_fn(|i| r[i][0] * a[0] + r[i][1] * a[1] + r[i][2] * a[2]);
+            self.axes[j] = w;
             self.revolute[j] = !seg.prismatic;
-        }
-        for f in 0..=n {
-            let pf = self.frames[f].p;
-            for j in 0..n {
-                self.jp[f * n + j] = if j > f {
-                    [0.0; 3]
-                } else if self.revolute[j] {
-                    let o = self.frames[j].p;
-                    cross(&self.axes[j], &[pf[0] - o[0], pf[1] - o[1], pf[2] - o[2]])
-                } else {
-                    self.axes[j]
-                };
+            let o = self.frames[j].p;
+            for (f, frame) in self.frames.iter().enumerate().skip(j) {
+                let pf = frame.p;
+                self.jp[f * n + j] =
+                    if seg.prismatic { w } else { cross(&w, &[pf[0] - o[0], pf[1] - o[1], pf[2] - o[2]]) };
             }
         }
     }

@@ -41,6 +41,9 @@ pub struct LuSolver {
     mem: MemBuffer,
     /// Whether `lu`, `perm`, `perm_inv` hold a usable factor.
     factored: bool,
+    /// `a⁻¹` (column-major) from the kept factor, built on demand by [`Self::solve_by_inverse`].
+    inverse: Vec<f64>,
+    inverse_ready: bool,
 }
 
 impl std::fmt::Debug for LuSolver {
@@ -62,6 +65,8 @@ impl LuSolver {
             perm_inv: vec![0; n],
             mem: MemBuffer::new(req),
             factored: false,
+            inverse: vec![0.0; n * n],
+            inverse_ready: false,
         }
     }
 
@@ -80,6 +85,7 @@ impl LuSolver {
         let n = self.n;
         debug_assert_eq!(a.shape(), (n, n));
         self.factored = false;
+        self.inverse_ready = false;
         self.lu.copy_from_slice(a.as_slice());
         let mut lu = MatMut::from_column_major_slice_mut(&mut self.lu, n, n);
         factor::lu_in_place(
@@ -121,6 +127,41 @@ impl LuSolver {
         b.copy_from_slice(&self.rhs);
         true
     }
+
+    /// `b ← a⁻¹ b` with the kept factor, through the explicit inverse (built by `n` solves the first
+    /// time after a [`Self::factor`], then a matrix-vector product): cheaper than two triangular
+    /// solves when one factor serves many right-hand sides, accurate to `cond(a)·ε` like the solve.
+    /// `false` (and `b` untouched) when there is no factor or a result is not finite.
+    pub fn solve_by_inverse(&mut self, b: &mut [f64]) -> bool {
+        let n = self.n;
+        if !self.factored {
+            return false;
+        }
+        if !self.inverse_ready {
+            let mut col = std::mem::take(&mut self.inverse);
+            for (c, column) in col.chunks_exact_mut(n).enumerate() {
+                column.fill(0.0);
+                column[c] = 1.0;
+                if !self.solve_factored(column) {
+                    self.inverse = col;
+                    return false;
+                }
+            }
+            self.inverse = col;
+            self.inverse_ready = true;
+        }
+        self.rhs.fill(0.0);
+        for (column, &bj) in self.inverse.chunks_exact(n).zip(b.iter()) {
+            for (r, &v) in self.rhs.iter_mut().zip(column) {
+                *r += v * bj;
+            }
+        }
+        if self.rhs.iter().any(|v| !v.is_finite()) {
+            return false;
+        }
+        b.copy_from_slice(&self.rhs);
+        true
+    }
 }
 
 #[cfg(test)]
@@ -149,6 +190,17 @@ mod tests {
         for i in 0..3 {
             approx::assert_abs_diff_eq!(b[i], x[i], epsilon = 1e-14);
         }
+        let mut c: Vec<f64> = (&a * nalgebra::DVector::from_column_slice(&x)).iter().copied().collect();
+        assert!(lu.factor(&a).is_some());
+        for _ in 0..2 {
+            let mut d = c.clone();
+            assert!(lu.solve_by_inverse(&mut d));
+            for i in 0..3 {
+                approx::assert_abs_diff_eq!(d[i], x[i], epsilon = 1e-14);
+            }
+        }
+        c[0] += 1.0;
+        assert!(lu.solve_by_inverse(&mut c));
         let s = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0]);
         let mut b = [1.0, 1.0, 1.0];
         let r = lu.solve(&s, &mut b);

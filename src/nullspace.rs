@@ -47,26 +47,29 @@ pub const RANK_TOL: f64 = 1e-20;
 
 impl<T: Scalar> Gram<T> {
     /// `J` is m × n, column-major: `jac[i + m * j]`.
+    #[inline(always)]
     pub(crate) fn new(jac: &[T], m: usize, n: usize) -> Result<Self, RankDeficient> {
         let mut l = [[T::zero(); MAX_TASK]; MAX_TASK];
-        let mut g = [[T::zero(); MAX_TASK]; MAX_TASK];
-        let mut dmax = 0.0f64;
-        for a in 0..m {
-            for b in 0..=a {
-                let mut s = T::zero();
-                for j in 0..n {
-                    s += jac[a + m * j] * jac[b + m * j];
-                }
-                g[a][b] = s;
+        let entry = |a: usize, b: usize| {
+            let mut s = T::zero();
+            for col in jac.chunks_exact(m).take(n) {
+                s += col[a] * col[b];
             }
-            dmax = dmax.max(g[a][a].re());
+            s
+        };
+        // The diagonal first: the pivot test is relative to its largest entry.
+        let mut diag = [T::zero(); MAX_TASK];
+        let mut dmax = 0.0f64;
+        for (a, d) in diag.iter_mut().enumerate().take(m) {
+            *d = entry(a, a);
+            dmax = dmax.max(d.re());
         }
         if !(dmax > 0.0 && dmax.is_finite()) {
             return Err(RankDeficient);
         }
         for a in 0..m {
             for b in 0..=a {
-                let mut s = g[a][b];
+                let mut s = if a == b { diag[a] } else { entry(a, b) };
                 for k in 0..b {
                     s -= l[a][k] * l[b][k];
                 }
@@ -84,6 +87,7 @@ impl<T: Scalar> Gram<T> {
     }
 
     /// Solves `(J Jᵀ) x = b` in place.
+    #[inline(always)]
     pub(crate) fn solve(&self, b: &mut [T; MAX_TASK]) {
         let m = self.m;
         for a in 0..m {
@@ -114,6 +118,7 @@ pub fn project<T: Scalar>(jac: &[T], m: usize, v: &mut [T]) -> Result<(), RankDe
     Ok(())
 }
 
+#[inline(always)]
 fn project_with<T: Scalar>(gram: &Gram<T>, jac: &[T], v: &mut [T]) {
     let m = gram.m;
     let n = v.len();

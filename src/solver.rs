@@ -443,7 +443,7 @@ impl Solver {
     /// the rejected iterate's values).
     fn chord_step(&mut self, problem: &mut Problem, ctx: &EvalContext<'_>, q: &mut [f64], res: f64) -> Chord {
         self.dq.copy_from_slice(&self.ext.residual);
-        if !self.lu.solve_factored(&mut self.dq) {
+        if !self.lu.solve_by_inverse(&mut self.dq) {
             self.lu_valid = false;
             return Chord::Rejected;
         }
