@@ -36,7 +36,7 @@
 //! `f64`; the whole set is computed once per evaluation in `O(n²)`.
 
 use crate::chain::Chain;
-use crate::kinematics::{Frame, forward};
+use crate::kinematics::{Frame, forward_with_trig};
 use crate::scalar::{Dual64, HyperDual64, Mat3, Vec3, cross};
 
 /// The frames at `q` and their exact partial derivatives (see the module docs).
@@ -48,6 +48,31 @@ pub struct FrameDerivatives {
     revolute: Vec<bool>,
     /// `∂p_f/∂q_j` at `[f · n + j]`, `f = 0 … n`.
     jp: Vec<Vec3<f64>>,
+    /// Per joint: the base angle `q̄_j` with its exact `(sin, cos)` from libm (`trig_base`), and
+    /// the `(sin, cos)` of the last `compute` (`trig`); see [`TRIG_STEP`].
+    trig_q: Vec<f64>,
+    trig_base: Vec<(f64, f64)>,
+    trig: Vec<(f64, f64)>,
+}
+
+/// Joint angles within this distance [rad] of the joint's base angle `q̄` get their sine and cosine
+/// by angle addition from the exact values at `q̄` and a Taylor series of the difference `d`
+/// (`sin d = d − d³/3! + … + d⁹/9!`, `cos d = 1 − d²/2! + … + d¹⁰/10!`; truncation below
+/// `0.1¹¹/11! ≈ 3e-19`), a few ulp from libm's `sin_cos(q)` and without its cost; farther away the
+/// base moves to `q` (one libm call). The bases never chain, so the error does not accumulate
+/// (checked against libm in `tests/robots_builtin.rs`).
+pub const TRIG_STEP: f64 = 0.1;
+
+/// `(sin d, cos d)` for `|d| ≤ TRIG_STEP` (Horner form of the Taylor series in `d²`).
+#[inline(always)]
+fn small_sin_cos(d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    // Coefficients 1/k! in ascending powers (products, not divisions: no long dependency chain).
+    const S: [f64; 5] = [1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
+    const C: [f64; 6] = [1.0, -0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0];
+    let s = d * (S[0] + d2 * (S[1] + d2 * (S[2] + d2 * (S[3] + d2 * S[4]))));
+    let c = C[0] + d2 * (C[1] + d2 * (C[2] + d2 * (C[3] + d2 * (C[4] + d2 * C[5]))));
+    (s, c)
 }
 
 impl FrameDerivatives {
@@ -59,13 +84,31 @@ impl FrameDerivatives {
             axes: vec![[0.0; 3]; n],
             revolute: vec![true; n],
             jp: vec![[0.0; 3]; (n + 1) * n],
+            trig_q: vec![0.0; n],
+            trig_base: vec![(0.0, 1.0); n],
+            trig: vec![(0.0, 1.0); n],
         }
     }
 
     /// Computes the frames and first partials at `q` (`q.len() == chain.dof()`, sizes as in [`Self::new`]).
     pub fn compute(&mut self, chain: &Chain, q: &[f64]) {
         let n = self.n;
-        forward(chain, q, &mut self.frames);
+        for j in 0..n {
+            let d = q[j] - self.trig_q[j];
+            // (The initial base q̄ = 0 with (0, 1) is exact; a NaN difference takes the libm branch.)
+            self.trig[j] = if d.abs() <= TRIG_STEP {
+                let (sb, cb) = self.trig_base[j];
+                let (sd, cd) = small_sin_cos(d);
+                (sb * cd + cb * sd, cb * cd - sb * sd)
+            } else {
+                let sc = q[j].sin_cos();
+                self.trig_q[j] = q[j];
+                self.trig_base[j] = sc;
+                sc
+            };
+        }
+        let trig = &self.trig;
+        forward_with_trig(chain, q, |k| trig[k], &mut self.frames);
         // Column j of jp: ∂p_f/∂q_j = w_j × (p_f − o_j) (revolute) or w_j (prismatic) for f ≥ j;
         // the entries f < j are zero and never written (set in `new`).
         for (j, seg) in chain.segments().iter().enumerate() {

@@ -12,7 +12,7 @@
 
 use crate::chain::Chain;
 use crate::scalar::{
-    Dual64, Mat3, Scalar, Vec3, add_scaled, axis_angle, c, lift3, mat_mul, mat_mul_f64, mat_vec,
+    Dual64, Mat3, Scalar, Vec3, add_scaled, axis_angle_sc, c, lift3, mat_mul, mat_mul_f64, mat_vec,
 };
 
 /// A frame's pose in the base frame: `x_base = r · x_frame + p`.
@@ -49,6 +49,18 @@ impl<T: Scalar> Frame<T> {
 /// public wrappers (this is the allocation-free inner kernel).
 #[inline]
 pub fn forward<T: Scalar>(chain: &Chain, q: &[T], frames: &mut [Frame<T>]) {
+    forward_with_trig(chain, q, |k| q[k].sin_cos(), frames);
+}
+
+/// [`forward`] with the sine and cosine of each revolute joint's position supplied by `trig(k)`
+/// (`(sin q_k, cos q_k)`; not called for prismatic joints), e.g. from a cache.
+#[inline]
+pub fn forward_with_trig<T: Scalar>(
+    chain: &Chain,
+    q: &[T],
+    trig: impl Fn(usize) -> (T, T),
+    frames: &mut [Frame<T>],
+) {
     debug_assert_eq!(q.len(), chain.dof());
     debug_assert_eq!(frames.len(), chain.dof() + 1);
     let mut r: Mat3<T> = crate::scalar::lift33(&crate::scalar::IDENTITY);
@@ -64,7 +76,8 @@ pub fn forward<T: Scalar>(chain: &Chain, q: &[T], frames: &mut [Frame<T>]) {
             p = add_scaled(&p, q[k], &a);
         } else if let Some((axis, sign)) = seg.principal {
             // r · Rot(±e_axis, q): only the two columns orthogonal to the axis change.
-            let (s, co) = (q[k] * sign).sin_cos();
+            let (s0, co) = trig(k);
+            let s = s0 * sign;
             let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
             for row in r.iter_mut() {
                 let (ra, rb) = (row[a], row[b]);
@@ -72,7 +85,8 @@ pub fn forward<T: Scalar>(chain: &Chain, q: &[T], frames: &mut [Frame<T>]) {
                 row[b] = rb * co - ra * s;
             }
         } else {
-            r = mat_mul(&r, &axis_angle(&seg.axis, q[k]));
+            let (s, co) = trig(k);
+            r = mat_mul(&r, &axis_angle_sc(&seg.axis, s, co));
         }
         frames[k] = Frame { r, p };
     }

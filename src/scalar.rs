@@ -129,6 +129,12 @@ pub fn rpy_matrix(rpy: [f64; 3]) -> Mat3<f64> {
 #[inline(always)]
 pub fn axis_angle<T: Scalar>(axis: &Vec3<f64>, angle: T) -> Mat3<T> {
     let (s, co) = angle.sin_cos();
+    axis_angle_sc(axis, s, co)
+}
+
+/// [`axis_angle`] from the sine `s` and cosine `co` of the angle.
+#[inline]
+pub fn axis_angle_sc<T: Scalar>(axis: &Vec3<f64>, s: T, co: T) -> Mat3<T> {
     let v = T::one() - co;
     let [x, y, z] = *axis;
     [

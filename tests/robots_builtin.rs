@@ -191,3 +191,37 @@ fn planar_4r_matches_the_closed_forms_of_appendix_b() {
         }
     }
 }
+
+/// The frame derivatives' cached trigonometry (angle addition from exact bases, see
+/// `chainrule::TRIG_STEP`) gives the frames of `kinematics::forward` (libm `sin_cos` per joint) to
+/// rounding, along random walks whose steps cross the base-refresh distance in both directions.
+#[test]
+fn cached_trigonometry_matches_libm_along_random_walks() {
+    use elude::chainrule::FrameDerivatives;
+    use elude::kinematics::{Frame, forward};
+    for chain in [elude::robots::planar_4r(), elude::robots::arm7()] {
+        let n = chain.dof();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut kin = FrameDerivatives::new(n);
+        let mut frames = vec![Frame::<f64>::default(); n + 1];
+        let mut q: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let mut worst = 0.0f64;
+        for step in 0..5000 {
+            let scale = if step % 7 == 0 { 0.3 } else { 0.02 };
+            for v in q.iter_mut() {
+                *v += rng.random_range(-scale..scale);
+            }
+            kin.compute(&chain, &q);
+            forward(&chain, &q, &mut frames);
+            for (a, b) in kin.frames().iter().zip(&frames) {
+                for i in 0..3 {
+                    worst = worst.max((a.p[i] - b.p[i]).abs());
+                    for j in 0..3 {
+                        worst = worst.max((a.r[i][j] - b.r[i][j]).abs());
+                    }
+                }
+            }
+        }
+        assert!(worst < 1e-14, "{}: frames differ by {worst}", chain.name());
+    }
+}
