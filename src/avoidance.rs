@@ -600,19 +600,20 @@ impl ObstacleConstraint {
             }
             ConstraintKind::ClosestPoint(links) => {
                 let Some(q) = &self.base_quadric else { return };
+                let hq: Mat3<f64> = std::array::from_fn(|i| std::array::from_fn(|j| q.q[i][j] + q.q[j][i]));
                 for &k in links {
                     let (a, b) = (frames[k].p, frames[k + 1].p);
-                    let h = self.shift - q.closest_on_segment(&a, &b).1 * self.s_scale;
-                    acc.value += weight * pen.apply(h);
-                    let Some(p) = penalty_at(h) else { continue };
-                    let (lambda, _) = q.closest_on_segment(&a, &b);
+                    let (lambda, s) = q.closest_on_segment(&a, &b);
+                    let h = self.shift - s * self.s_scale;
+                    let p = pen.apply(Dual2_64::new(h, 1.0, 0.0));
+                    acc.value += weight * p.re;
+                    if p.v1 == 0.0 && p.v2 == 0.0 {
+                        continue;
+                    }
                     let w = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
                     let pt: [f64; 3] = std::array::from_fn(|i| a[i] + lambda * w[i]);
-                    let hq: Mat3<f64> =
-                        std::array::from_fn(|i| std::array::from_fn(|j| q.q[i][j] + q.q[j][i]));
-                    let gq: [f64; 3] = std::array::from_fn(|i| {
-                        hq[i][0] * pt[0] + hq[i][1] * pt[1] + hq[i][2] * pt[2] + q.b[i]
-                    });
+                    let gq: [f64; 3] =
+                        std::array::from_fn(|i| hq[i][0] * pt[0] + hq[i][1] * pt[1] + hq[i][2] * pt[2] + q.b[i]);
                     let interior = lambda > 0.0 && lambda < 1.0;
                     segment_envelope(lambda, interior, &gq, &hq, &w, hessian, &mut g, &mut hh);
                     negate_scaled(self.s_scale, hessian, &mut g, &mut hh);
@@ -621,17 +622,20 @@ impl ObstacleConstraint {
             }
             ConstraintKind::Euclidean(links) => {
                 let n0 = self.pose.translation;
+                // φ(P) = |P − n₀|²: gφ = 2(P − n₀), Hφ = 2I.
+                const TWO_I: Mat3<f64> = [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]];
                 for (i, &k) in links.iter().enumerate() {
                     let (a, b) = (frames[k].p, frames[k + 1].p);
-                    let dp2 = self.dp2[i];
-                    let h = dp2 - segment_distance2(&a, &b, &n0);
-                    acc.value += weight * pen.apply(h);
-                    let Some(p) = penalty_at(h) else { continue };
                     let (lambda, interior) = segment_lambda(&a, &b, &n0);
                     let w = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-                    // φ(P) = |P − n₀|²: gφ = 2(P − n₀), Hφ = 2I.
-                    let gphi: [f64; 3] = std::array::from_fn(|i| 2.0 * (a[i] + lambda * w[i] - n0[i]));
-                    const TWO_I: Mat3<f64> = [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]];
+                    let dv: [f64; 3] = std::array::from_fn(|j| a[j] + lambda * w[j] - n0[j]);
+                    let h = self.dp2[i] - (dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]);
+                    let p = pen.apply(Dual2_64::new(h, 1.0, 0.0));
+                    acc.value += weight * p.re;
+                    if p.v1 == 0.0 && p.v2 == 0.0 {
+                        continue;
+                    }
+                    let gphi = dv.map(|v| 2.0 * v);
                     segment_envelope(lambda, interior, &gphi, &TWO_I, &w, hessian, &mut g, &mut hh);
                     negate_scaled(1.0, hessian, &mut g, &mut hh);
                     compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh);
