@@ -612,8 +612,9 @@ impl ObstacleConstraint {
                     }
                     let w = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
                     let pt: [f64; 3] = std::array::from_fn(|i| a[i] + lambda * w[i]);
-                    let gq: [f64; 3] =
-                        std::array::from_fn(|i| hq[i][0] * pt[0] + hq[i][1] * pt[1] + hq[i][2] * pt[2] + q.b[i]);
+                    let gq: [f64; 3] = std::array::from_fn(|i| {
+                        hq[i][0] * pt[0] + hq[i][1] * pt[1] + hq[i][2] * pt[2] + q.b[i]
+                    });
                     let interior = lambda > 0.0 && lambda < 1.0;
                     segment_envelope(lambda, interior, &gq, &hq, &w, hessian, &mut g, &mut hh);
                     negate_scaled(self.s_scale, hessian, &mut g, &mut hh);

@@ -53,9 +53,10 @@ pub struct Segment {
     /// Index of the joint in [`Chain::joints`].
     pub joint: usize,
     /// Structure the kinematics exploit (exact tests, precomputed here): the placement rotation is
-    /// the identity; the axis is `±e_k` (`Some((k, ±1))`).
+    /// the identity; the axis is `±e_k` (`Some((a, b, ±1))` with `(k, a, b)` cyclic: the rotation
+    /// mixes columns `a` and `b`).
     pub(crate) rot_identity: bool,
-    pub(crate) principal: Option<(usize, f64)>,
+    pub(crate) principal: Option<(usize, usize, f64)>,
 }
 
 impl Segment {
@@ -63,7 +64,7 @@ impl Segment {
         let rot_identity = placement.rot == IDENTITY;
         let principal = (0..3).find_map(|k| {
             let others_zero = (0..3).all(|i| i == k || axis[i] == 0.0);
-            (others_zero && axis[k].abs() == 1.0).then_some((k, axis[k]))
+            (others_zero && axis[k].abs() == 1.0).then_some(((k + 1) % 3, (k + 2) % 3, axis[k]))
         });
         Segment { placement, axis, prismatic, joint, rot_identity, principal }
     }

@@ -74,11 +74,10 @@ pub fn forward_with_trig<T: Scalar>(
         if seg.prismatic {
             let a = mat_vec(&r, &lift3(&seg.axis));
             p = add_scaled(&p, q[k], &a);
-        } else if let Some((axis, sign)) = seg.principal {
-            // r · Rot(±e_axis, q): only the two columns orthogonal to the axis change.
+        } else if let Some((a, b, sign)) = seg.principal {
+            // r · Rot(±e_axis, q): only the two columns a, b orthogonal to the axis change.
             let (s0, co) = trig(k);
             let s = s0 * sign;
-            let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
             for row in r.iter_mut() {
                 let (ra, rb) = (row[a], row[b]);
                 row[a] = ra * co + rb * s;

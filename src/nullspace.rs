@@ -46,10 +46,25 @@ pub(crate) struct Gram<T> {
 pub const RANK_TOL: f64 = 1e-20;
 
 impl<T: Scalar> Gram<T> {
+    /// An empty factor, to be filled by [`Gram::factor`].
+    #[inline(always)]
+    pub(crate) fn empty() -> Self {
+        Gram { l: [[T::zero(); MAX_TASK]; MAX_TASK], m: 0 }
+    }
+
     /// `J` is m × n, column-major: `jac[i + m * j]`.
     #[inline(always)]
     pub(crate) fn new(jac: &[T], m: usize, n: usize) -> Result<Self, RankDeficient> {
-        let mut l = [[T::zero(); MAX_TASK]; MAX_TASK];
+        let mut g = Self::empty();
+        g.factor(jac, m, n)?;
+        Ok(g)
+    }
+
+    /// Factors `J Jᵀ` in place (no copy of the factor on return).
+    #[inline(always)]
+    pub(crate) fn factor(&mut self, jac: &[T], m: usize, n: usize) -> Result<(), RankDeficient> {
+        self.m = m;
+        let l = &mut self.l;
         let entry = |a: usize, b: usize| {
             let mut s = T::zero();
             for col in jac.chunks_exact(m).take(n) {
@@ -83,7 +98,7 @@ impl<T: Scalar> Gram<T> {
                 }
             }
         }
-        Ok(Gram { l, m })
+        Ok(())
     }
 
     /// Solves `(J Jᵀ) x = b` in place.
@@ -113,7 +128,8 @@ impl<T: Scalar> Gram<T> {
 #[inline]
 pub fn project<T: Scalar>(jac: &[T], m: usize, v: &mut [T]) -> Result<(), RankDeficient> {
     let n = v.len();
-    let gram = Gram::new(jac, m, n)?;
+    let mut gram = Gram::empty();
+    gram.factor(jac, m, n)?;
     project_with(&gram, jac, v);
     Ok(())
 }
