@@ -18,8 +18,10 @@
 //! Exact distances: [`crate::clearance::ExactShape`] (parry) for cases with a true shape; for shapes
 //! without one (ellipse, ellipsoid, cone frustum) the true shape is the superquadric itself and the
 //! distance is found by dense sampling of its surface (radial map `ω ↦ ω/γ(ω)`, a fixed angular grid,
-//! then a local pattern search refined to 1e-8 rad), accurate to far below the margin; see
-//! `SampledSurface`. The adapter `Target` makes it a one-line change to use a support-map distance.
+//! then a local pattern search refined to 1e-8 rad), reported as the support-map lower bound
+//! `n·X − h(n)` along the found axis, so it never exceeds the true distance; see `SampledSurface`.
+//! (GJK with the support map, [`crate::clearance::SuperquadricShape`], gives the same distances but
+//! costs 1–30 ms per point inside this loop because of its overlap fallback.)
 //!
 //! The random numbers come from a self-contained SplitMix64 generator seeded by
 //! [`StudyConfig::seed`]: the same configuration gives the same report, bit for bit.
