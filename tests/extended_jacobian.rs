@@ -4,38 +4,14 @@
 mod common;
 
 use elude::Chain;
-use elude::extended::{EvalContext, Extended, Problem, offset_task_vector};
-use elude::linalg::null_space;
+use elude::extended::Problem;
 use elude::objective::{JointLimits, MinDisplacement, Objective, Posture};
 use elude::task::{Target, Task};
-use nalgebra::DMatrix;
 
 /// Max relative difference between J_e and central differences of F at `q` (step 1e-6).
 fn je_vs_fd(problem: &Problem, target: &Target, q_prev: &[f64], q: &[f64]) -> f64 {
-    let n = problem.dof();
-    let m = problem.task.dim();
-    let mut ext = Extended::new(n, m);
-    let ctx = EvalContext { target, q_prev, t: 0.3 };
-    ext.first_order(problem, &ctx, q);
-    let jac = DMatrix::from_column_slice(m, n, ext.task_jacobian());
-    let (n0, rank) = null_space(&jac).unwrap();
-    assert_eq!(rank, m);
-    ext.full(problem, &ctx, &n0, q).unwrap();
-    let je = ext.je.clone();
-    let h = 1e-6;
-    let mut fd = DMatrix::zeros(n, n);
-    for k in 0..n {
-        let mut qp = q.to_vec();
-        let mut qm = q.to_vec();
-        qp[k] += h;
-        qm[k] -= h;
-        let fp = offset_task_vector(&mut ext, problem, &ctx, &n0, &qp).unwrap();
-        let fm = offset_task_vector(&mut ext, problem, &ctx, &n0, &qm).unwrap();
-        for i in 0..n {
-            fd[(i, k)] = (fp[i] - fm[i]) / (2.0 * h);
-        }
-    }
-    common::rel_err(je.as_slice(), fd.as_slice())
+    let (je, fd) = common::je_and_fd(problem, target, q_prev, q, 0.3, 1e-6);
+    common::rel_err(&je, &fd)
 }
 
 fn objective(chain: &Chain, q_rest: &[f64]) -> Objective {

@@ -5,12 +5,9 @@
 
 mod common;
 
-use elude::extended::{EvalContext, Extended, Problem, offset_task_vector};
-use elude::linalg::null_space;
 use elude::objective::SampleInfo;
 use elude::suite;
 use elude::task::Target;
-use nalgebra::DMatrix;
 
 const SCENARIOS: [&str; 3] = ["s3d_moving_sphere", "s3d_pose_circle_box", "s3d_samples_multi"];
 
@@ -69,40 +66,6 @@ fn inversion_free_runs_and_reports_iterations() {
     }
 }
 
-/// J_e at `q` and its central-difference counterpart with step `h`: (J_e, FD).
-fn je_and_fd(
-    problem: &Problem,
-    target: &Target,
-    q_prev: &[f64],
-    q: &[f64],
-    t: f64,
-    h: f64,
-) -> (Vec<f64>, Vec<f64>) {
-    let n = problem.dof();
-    let m = problem.task.dim();
-    let mut ext = Extended::new(n, m);
-    let ctx = EvalContext { target, q_prev, t };
-    ext.first_order(problem, &ctx, q);
-    let jac = DMatrix::from_column_slice(m, n, ext.task_jacobian());
-    let (n0, rank) = null_space(&jac).unwrap();
-    assert_eq!(rank, m);
-    ext.full(problem, &ctx, &n0, q).unwrap();
-    let je = ext.je.clone();
-    let mut fd = DMatrix::zeros(n, n);
-    for k in 0..n {
-        let mut qp = q.to_vec();
-        let mut qm = q.to_vec();
-        qp[k] += h;
-        qm[k] -= h;
-        let fp = offset_task_vector(&mut ext, problem, &ctx, &n0, &qp).unwrap();
-        let fm = offset_task_vector(&mut ext, problem, &ctx, &n0, &qm).unwrap();
-        for i in 0..n {
-            fd[(i, k)] = (fp[i] - fm[i]) / (2.0 * h);
-        }
-    }
-    (je.as_slice().to_vec(), fd.as_slice().to_vec())
-}
-
 /// 6-D pose on arm7 with the rounded box's chosen-point constraints, and the same check with the moving
 /// sphere's Euclidean constraints and the closest-point/chosen-point constraints of the three-obstacle
 /// scene (position tasks; the moving obstacle is placed at time `t` through `begin_sample`). Near configurations come from the avoidance run at its smallest clearances
@@ -142,14 +105,14 @@ fn extended_jacobian_with_obstacle_terms_matches_finite_differences() {
             with.problem.objective.begin_sample(&info);
             without.problem.objective.begin_sample(&info);
             let target = Target { position: with.path.position(k, traj.dt), rotation };
-            let (je, fd1) = je_and_fd(&with.problem, &target, &q_prev, &q, t, 1e-6);
-            let (_, fd2) = je_and_fd(&with.problem, &target, &q_prev, &q, t, 0.5e-6);
+            let (je, fd1) = common::je_and_fd(&with.problem, &target, &q_prev, &q, t, 1e-6);
+            let (_, fd2) = common::je_and_fd(&with.problem, &target, &q_prev, &q, t, 0.5e-6);
             // Richardson: (4 D(h/2) − D(h)) / 3 cancels the h² term of the central difference, which
             // near a barrier (h → 0, steep 1/h terms) alone reaches ~1e-5 relative at h = 1e-6.
             let fd: Vec<f64> = fd1.iter().zip(&fd2).map(|(a, b)| (4.0 * b - a) / 3.0).collect();
             let e = common::rel_err(&je, &fd);
             worst = worst.max(e);
-            let (je0, _) = je_and_fd(&without.problem, &target, &q_prev, &q, t, 1e-6);
+            let (je0, _) = common::je_and_fd(&without.problem, &target, &q_prev, &q, t, 1e-6);
             let differs = common::rel_err(&je, &je0) > 1e-6;
             if near {
                 active += usize::from(differs);

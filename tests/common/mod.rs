@@ -4,7 +4,11 @@
 use std::f64::consts::FRAC_PI_2;
 
 use elude::Chain;
+use elude::extended::{EvalContext, Extended, Problem, offset_task_vector};
 use elude::joint::{Joint, JointKind, Limits, Link, Origin};
+use elude::linalg::null_space;
+use elude::task::Target;
+use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -75,4 +79,38 @@ pub fn spatial7() -> Chain {
 pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
+}
+
+/// J_e at `q` and its central-difference counterpart with step `h`: (J_e, FD).
+pub fn je_and_fd(
+    problem: &Problem,
+    target: &Target,
+    q_prev: &[f64],
+    q: &[f64],
+    t: f64,
+    h: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = problem.dof();
+    let m = problem.task.dim();
+    let mut ext = Extended::new(n, m);
+    let ctx = EvalContext { target, q_prev, t };
+    ext.first_order(problem, &ctx, q);
+    let jac = DMatrix::from_column_slice(m, n, ext.task_jacobian());
+    let (n0, rank) = null_space(&jac).unwrap();
+    assert_eq!(rank, m);
+    ext.full(problem, &ctx, &n0, q).unwrap();
+    let je = ext.je.clone();
+    let mut fd = DMatrix::zeros(n, n);
+    for k in 0..n {
+        let mut qp = q.to_vec();
+        let mut qm = q.to_vec();
+        qp[k] += h;
+        qm[k] -= h;
+        let fp = offset_task_vector(&mut ext, problem, &ctx, &n0, &qp).unwrap();
+        let fm = offset_task_vector(&mut ext, problem, &ctx, &n0, &qm).unwrap();
+        for i in 0..n {
+            fd[(i, k)] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    (je.as_slice().to_vec(), fd.as_slice().to_vec())
 }
