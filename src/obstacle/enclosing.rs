@@ -176,28 +176,34 @@ struct Ratio<'a> {
     support_b: &'a dyn Fn([f64; 3]) -> f64,
 }
 
-/// A parameter cell (`[lo, hi]` per angle; planar cells use only the first) with its bound.
-struct Cell {
+/// A branch-and-bound cell with the upper bound it is ranked by (max-heap on `ub`).
+struct Ranked<C> {
     ub: f64,
-    lo: [f64; 2],
-    hi: [f64; 2],
+    cell: C,
 }
 
-impl PartialEq for Cell {
+impl<C> PartialEq for Ranked<C> {
     fn eq(&self, o: &Self) -> bool {
         self.ub.total_cmp(&o.ub).is_eq()
     }
 }
-impl Eq for Cell {}
-impl PartialOrd for Cell {
+impl<C> Eq for Ranked<C> {}
+impl<C> PartialOrd for Ranked<C> {
     fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
         Some(self.cmp(o))
     }
 }
-impl Ord for Cell {
+impl<C> Ord for Ranked<C> {
     fn cmp(&self, o: &Self) -> std::cmp::Ordering {
         self.ub.total_cmp(&o.ub)
     }
+}
+
+/// A parameter cell of the dual search (`[lo, hi]` per angle; planar cells use only the first).
+#[derive(Clone, Copy)]
+struct Cell {
+    lo: [f64; 2],
+    hi: [f64; 2],
 }
 
 impl Ratio<'_> {
@@ -216,7 +222,7 @@ impl Ratio<'_> {
     }
 
     /// Evaluates a cell: `(ratio at the centre, upper bound over the cell)`.
-    fn cell(&self, lo: [f64; 2], hi: [f64; 2]) -> (f64, Cell) {
+    fn cell(&self, lo: [f64; 2], hi: [f64; 2]) -> (f64, Ranked<Cell>) {
         let d = self.dims();
         let mut c = [0.0; 2];
         let mut delta = 0.0;
@@ -230,7 +236,7 @@ impl Ratio<'_> {
         let value = num / den;
         let low = den - self.r_b * delta;
         let ub = if low > 0.0 { (num + self.r_t * delta) / low } else { f64::INFINITY };
-        (value, Cell { ub: ub.max(value), lo, hi })
+        (value, Ranked { ub: ub.max(value), cell: Cell { lo, hi } })
     }
 
     /// Best-first branch-and-bound: `(lower, bound, evaluations)`.
@@ -257,12 +263,12 @@ impl Ratio<'_> {
             heap.push(cell);
         }
         loop {
-            let Some(top) = heap.pop() else { return (lower, lower, evals) };
-            if top.ub <= lower {
+            let Some(Ranked { ub, cell: top }) = heap.pop() else { return (lower, lower, evals) };
+            if ub <= lower {
                 return (lower, lower, evals);
             }
-            if top.ub - lower <= ENCLOSING_TOLERANCE * lower || evals >= ENCLOSING_MAX_EVALUATIONS {
-                return (lower, top.ub, evals);
+            if ub - lower <= ENCLOSING_TOLERANCE * lower || evals >= ENCLOSING_MAX_EVALUATIONS {
+                return (lower, ub, evals);
             }
             // Split the widest angle (both angles carry the same Lipschitz weight).
             let i = if d == 2 && top.hi[1] - top.lo[1] > top.hi[0] - top.lo[0] { 1 } else { 0 };
@@ -392,28 +398,11 @@ fn piece_point(planar: bool, piece: &Piece, p: &[f64]) -> [f64; 3] {
     [e[0] + ds * u[0], e[1] + ds * u[1], if planar { e[2] } else { e[2] + ds * u[2] }]
 }
 
+/// A parameter cell of the primal search: a piece and its parameter box.
 struct PieceCell {
-    ub: f64,
     piece: usize,
     lo: Vec<f64>,
     hi: Vec<f64>,
-}
-
-impl PartialEq for PieceCell {
-    fn eq(&self, o: &Self) -> bool {
-        self.ub.total_cmp(&o.ub).is_eq()
-    }
-}
-impl Eq for PieceCell {}
-impl PartialOrd for PieceCell {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for PieceCell {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        self.ub.total_cmp(&o.ub)
-    }
 }
 
 /// Best-first branch-and-bound of `max γ_base` over the pieces; returns `(lower, bound, evaluations)`.
@@ -423,7 +412,7 @@ fn branch_and_bound(base: &Superquadric, planar: bool, pieces: &[Piece]) -> (f64
     let mut evals = 0usize;
     let mut heap = std::collections::BinaryHeap::new();
     let eval_cell =
-        |piece: usize, lo: Vec<f64>, hi: Vec<f64>, lower: &mut f64, evals: &mut usize| -> PieceCell {
+        |piece: usize, lo: Vec<f64>, hi: Vec<f64>, lower: &mut f64, evals: &mut usize| -> Ranked<PieceCell> {
             let pc = &pieces[piece];
             let c: Vec<f64> = lo.iter().zip(&hi).map(|(a, b)| 0.5 * (a + b)).collect();
             let x = piece_point(planar, pc, &c);
@@ -431,7 +420,7 @@ fn branch_and_bound(base: &Superquadric, planar: bool, pieces: &[Piece]) -> (f64
             *evals += 1;
             *lower = lower.max(g);
             let radius: f64 = pc.w.iter().zip(lo.iter().zip(&hi)).map(|(w, (a, b))| w * (b - a) * 0.5).sum();
-            PieceCell { ub: g + radius / rho, piece, lo, hi }
+            Ranked { ub: g + radius / rho, cell: PieceCell { piece, lo, hi } }
         };
     for (i, pc) in pieces.iter().enumerate() {
         let dims = pc.lo.len();
@@ -453,14 +442,17 @@ fn branch_and_bound(base: &Superquadric, planar: bool, pieces: &[Piece]) -> (f64
         }
     }
     loop {
-        let Some(top) = heap.pop() else {
+        let Some(Ranked { ub, cell: top }) = heap.pop() else {
             return (lower, lower, evals);
         };
-        if top.ub <= lower {
+        if ub <= lower {
             return (lower, lower, evals);
         }
-        if top.ub - lower <= 1e-5 * lower || evals >= ENCLOSING_MAX_EVALUATIONS || top.lo.is_empty() {
-            return (lower, top.ub.max(lower), evals);
+        if ub - lower <= ENCLOSING_TOLERANCE * lower
+            || evals >= ENCLOSING_MAX_EVALUATIONS
+            || top.lo.is_empty()
+        {
+            return (lower, ub.max(lower), evals);
         }
         let pc = &pieces[top.piece];
         let d = (0..top.lo.len())
