@@ -197,6 +197,8 @@ pub struct Report {
     pub iterations: usize,
     /// Final `‖ε‖₂`.
     pub residual: f64,
+    /// `‖ε‖₂` at the first iterate (the warm start): how good the prediction was.
+    pub initial_residual: f64,
     /// Why it stopped.
     pub status: Status,
     /// Newton iterations that fell back to the inversion-free step.
@@ -322,6 +324,7 @@ impl Solver {
         let mut report = Report {
             iterations: 0,
             residual: f64::NAN,
+            initial_residual: f64::NAN,
             status: Status::NonFinite,
             fallbacks: 0,
             jacobians: 0,
@@ -362,6 +365,7 @@ impl Solver {
             return report;
         }
         let mut fresh = !self.lu_valid;
+        report.initial_residual = self.ext.residual_norm();
         loop {
             let res = self.ext.residual_norm();
             report.residual = res;
@@ -436,6 +440,33 @@ impl Solver {
             q.copy_from_slice(&self.q_try);
             report.iterations += 1;
         }
+    }
+
+    /// The Newton estimate of the exact root next to a converged solution `q`:
+    /// `q* ≈ q + J_e⁻¹ ε(q)`, with the kept factor of a recent `J_e` (the last evaluation must be at
+    /// `q`, as it is after [`Solver::solve`] returns [`Status::Converged`]). A solution accepted at
+    /// `‖ε‖₂` just below ε_lim is off the root by up to `‖J_e⁻¹‖·ε_lim`; this estimate is off by
+    /// `O(‖ε‖²)` plus `‖J_e,old⁻¹ − J_e⁻¹‖·‖ε‖`, so extrapolating from it does not amplify the tolerance
+    /// noise of the solutions. Writes `out` and returns `false` (leaving `out = q`) when there is no
+    /// usable factor. Costs one solve with the factor; allocates nothing.
+    pub fn root_estimate(&mut self, q: &[f64], out: &mut [f64]) -> bool {
+        out.copy_from_slice(q);
+        if !self.lu_valid || self.ext.residual.len() != q.len() {
+            return false;
+        }
+        self.dq.copy_from_slice(&self.ext.residual);
+        let reuse = self.settings.rule == Rule::Newton && self.settings.jacobian == JacobianPolicy::Reuse;
+        // With reuse the explicit inverse is (or will be) built for the chord steps anyway; otherwise
+        // the factor changes at every correction and two triangular solves are cheaper.
+        let ok =
+            if reuse { self.lu.solve_by_inverse(&mut self.dq) } else { self.lu.solve_factored(&mut self.dq) };
+        if !ok {
+            return false;
+        }
+        for (o, d) in out.iter_mut().zip(&self.dq) {
+            *o += d;
+        }
+        true
     }
 
     /// One chord step with the kept factor from `q` (whose `‖ε‖₂` is `res`, evaluated in `self.ext`):

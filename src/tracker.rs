@@ -11,6 +11,7 @@ use std::time::Instant;
 use crate::error::{Error, Result};
 use crate::extended::Problem;
 use crate::kinematics::{Frame, forward};
+use crate::nullspace::project;
 use crate::objective::{SampleInfo, TermContext};
 use crate::path::Path;
 use crate::scalar::{IDENTITY, Mat3};
@@ -87,6 +88,9 @@ impl Trajectory {
     }
 }
 
+/// Solutions kept for the extrapolated warm starts (the quadratic one needs three).
+const ROOTS: usize = 3;
+
 /// Runs a path: the problem, its solver, the path and the recording.
 #[derive(Debug)]
 pub struct Tracker {
@@ -97,6 +101,15 @@ pub struct Tracker {
     rotation: Mat3<f64>,
     q: Vec<f64>,
     q_prev: Vec<f64>,
+    /// Newton root estimates of the last [`ROOTS`] converged solutions, sample `j` in slot `j % ROOTS`
+    /// (used by the extrapolated warm starts).
+    roots: Vec<f64>,
+    /// The offsets `e_j = q_j − r_j` of those solutions from their root estimates, same slots.
+    offsets: Vec<f64>,
+    /// Scratch for the extrapolation (length n).
+    work: Vec<f64>,
+    /// How many of the latest samples in a row converged and have an entry in `roots` (≤ [`ROOTS`]).
+    rooted: usize,
     frames: Vec<Frame<f64>>,
     k: usize,
     total: usize,
@@ -159,6 +172,10 @@ impl Tracker {
             rotation,
             q: q0.to_vec(),
             q_prev: q0.to_vec(),
+            roots: vec![0.0; ROOTS * n],
+            offsets: vec![0.0; ROOTS * n],
+            work: vec![0.0; n],
+            rooted: 0,
             frames,
             k: 0,
             total,
@@ -202,30 +219,71 @@ impl Tracker {
 
     /// Replaces `self.q` (= `q_{k−1}`) by the extrapolation of [`Settings::warm_start`] when the
     /// samples it uses were solved and converged.
+    ///
+    /// A solution `q_j` is accepted anywhere within ε_lim of its root, so the solutions themselves
+    /// carry an error of the order of the tolerance, which `3q₁ − 3q₂ + q₃` amplifies by up to √19.
+    /// The extrapolation therefore works on the Newton root estimates `r_j` of the solutions
+    /// ([`Solver::root_estimate`]), with offsets `e_j = q_j − r_j`. The roots are not independent of
+    /// the solutions, though: each sample's objective is anchored at the previous solution (`q_prev`
+    /// of minimum displacement), so along ker J the root of sample `k` moves with `q_{k−1}`:
+    /// `r_k = q_{k−1} + d_k` with a smooth increment `d_k`, while across it (the task directions) `r_k`
+    /// is fixed by the path alone. Extrapolating the roots in the task directions and the increments
+    /// along ker J gives, with the projector `P = I − J⁺J` at `q_{k−1}`,
+    ///
+    /// ```text
+    /// linear:     q = 2r₁ − r₂        + P (e₁ − e₂)
+    /// quadratic:  q = 3r₁ − 3r₂ + r₃  + P (e₁ − 2e₂ + e₃)
+    /// ```
+    ///
+    /// whose error is the truncation error alone: the offsets do not feed back (extrapolating the
+    /// roots alone along ker J would double them from sample to sample).
     fn extrapolate_warm_start(&mut self) {
         let mode = self.solver.settings().warm_start;
         let h = mode.history();
-        let done = self.traj.samples.len(); // samples 0 … k−1 recorded
-        if h == 0 || done < h + 2 {
-            return;
-        }
-        let converged = self.traj.samples[done - 1 - h..]
-            .iter()
-            .all(|s| s.report.is_some_and(|r| r.status == Status::Converged));
-        if !converged {
+        if h == 0 || self.rooted < h + 1 {
             return;
         }
         let n = self.traj.n;
-        let at = |back: usize| &self.traj.q[(done - 1 - back) * n..(done - back) * n];
-        let (q1, q2) = (at(1), at(2));
+        let k = self.k; // the sample about to be solved
+        let slot = |back: usize| (k - back) % ROOTS * n;
+        let (s1, s2, s3) = (slot(1), slot(2), slot(3.min(k)));
+        let (r, e) = (&self.roots, &self.offsets);
         for j in 0..n {
-            let q0 = self.q[j];
-            self.q[j] = match mode {
-                WarmStart::Previous => q0,
-                WarmStart::Linear => 2.0 * q0 - q1[j],
-                WarmStart::Quadratic => 3.0 * q0 - 3.0 * q1[j] + q2[j],
+            let (p, d) = match mode {
+                WarmStart::Previous => (self.q[j], 0.0),
+                WarmStart::Linear => (2.0 * r[s1 + j] - r[s2 + j], e[s1 + j] - e[s2 + j]),
+                WarmStart::Quadratic => {
+                    (3.0 * r[s1 + j] - 3.0 * r[s2 + j] + r[s3 + j], e[s1 + j] - 2.0 * e[s2 + j] + e[s3 + j])
+                }
             };
+            self.q[j] = p;
+            self.work[j] = d;
         }
+        let m = self.problem.task.dim();
+        if project(self.solver.extended().task_jacobian(), m, &mut self.work).is_ok() {
+            for (q, d) in self.q.iter_mut().zip(&self.work) {
+                *q += d;
+            }
+        }
+    }
+
+    /// Records the root estimate and offset of sample `k`'s solution for the extrapolated warm
+    /// starts.
+    fn record_root(&mut self, k: usize, status: Status) {
+        if self.solver.settings().warm_start.history() == 0 {
+            return;
+        }
+        if status != Status::Converged {
+            self.rooted = 0;
+            return;
+        }
+        let n = self.traj.n;
+        let at = k % ROOTS * n..(k % ROOTS + 1) * n;
+        self.solver.root_estimate(&self.q, &mut self.roots[at.clone()]);
+        for ((e, q), r) in self.offsets[at.clone()].iter_mut().zip(&self.q).zip(&self.roots[at]) {
+            *e = q - r;
+        }
+        self.rooted = (self.rooted + 1).min(ROOTS);
     }
 
     /// Solves the next sample; `None` when the path is done.
@@ -242,6 +300,7 @@ impl Tracker {
         let sample = SampleInfo { k, t, q_prev: &self.q_prev };
         let start = Instant::now();
         let report = self.solver.solve(&mut self.problem, &target, &sample, &mut self.q);
+        self.record_root(k, report.status);
         let micros = start.elapsed().as_secs_f64() * 1e6;
         let n = self.problem.dof();
         // The solver's last evaluation is usually at the returned q: reuse its frames.

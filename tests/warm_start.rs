@@ -1,0 +1,84 @@
+//! The extrapolated warm starts: the Newton root estimate of a solution is quadratically closer to
+//! the root, and extrapolating root estimates (task directions) and increments (along ker J) lands
+//! the first iterate of most samples within ε_lim, so most samples need no correction at all.
+
+use elude::objective::SampleInfo;
+use elude::solver::{JacobianPolicy, Settings, Solver, Status};
+use elude::suite;
+use elude::task::Target;
+
+/// Solved at a loose tolerance, a solution is off its root by up to `‖J_e⁻¹‖·ε_lim`; the estimate
+/// `q + J_e⁻¹ ε(q)` (with the factor of the last `J_e`, taken one iterate or, with reuse, some
+/// samples earlier) has a residual of order `‖ε‖² + ‖ΔJ_e‖‖ε‖`, far below `‖ε‖`. Checked at every
+/// corrected sample of 200 on the limited-internal scenario at ε_lim = 1e-3 (measured ratios:
+/// median 2e-3 / worst 9e-3 with every-iteration Newton, 7e-3 / 5e-2 with reuse).
+#[test]
+fn root_estimate_is_much_closer_to_the_root() {
+    for (jacobian, median_max, worst_max) in
+        [(JacobianPolicy::EveryIteration, 5e-3, 2e-2), (JacobianPolicy::Reuse, 2e-2, 0.1)]
+    {
+        let built = suite::builtin("s61_euclid_limited").unwrap().resolve(None).unwrap().build().unwrap();
+        let mut problem = built.problem;
+        let settings = Settings { eps_lim: 1e-3, jacobian, ..built.settings };
+        let mut solver = Solver::new(&problem, settings, &built.q0).unwrap();
+        let (mut q, mut q_prev) = (built.q0.clone(), built.q0.clone());
+        let mut est = vec![0.0; q.len()];
+        let mut ratios = Vec::new();
+        for k in 1..=200 {
+            let t = k as f64 * built.dt;
+            // Every 4th sample jumps ahead on the path, so that it needs corrections.
+            let target = Target::at(built.path.position(if k % 4 == 0 { k + 20 } else { k }, built.dt));
+            q_prev.copy_from_slice(&q);
+            let sample = SampleInfo { k, t, q_prev: &q_prev };
+            let r = solver.solve(&mut problem, &target, &sample, &mut q);
+            assert_eq!(r.status, Status::Converged, "sample {k}: {r:?}");
+            let has_factor = solver.root_estimate(&q, &mut est);
+            if !has_factor || r.residual < 1e-6 {
+                continue;
+            }
+            // ‖ε‖ at the estimate: the initial residual of a solve started there.
+            let mut q_est = est.clone();
+            let again = solver.solve(&mut problem, &target, &sample, &mut q_est);
+            assert!(again.initial_residual.is_finite());
+            ratios.push(again.initial_residual / r.residual);
+        }
+        assert!(ratios.len() >= 30, "{jacobian:?}: only {} samples checked", ratios.len());
+        ratios.sort_by(f64::total_cmp);
+        let (median, worst) = (ratios[ratios.len() / 2], ratios[ratios.len() - 1]);
+        assert!(
+            median <= median_max && worst <= worst_max,
+            "{jacobian:?}: ratios median {median:e}, worst {worst:e}"
+        );
+    }
+}
+
+/// With the quadratic warm start (variant `fast`), at most a quarter of the samples of every
+/// obstacle scenario and of the cyclic free path need a correction (extrapolating the solutions
+/// themselves needed one in ~77 % of the samples), and the median first-iterate residual is a
+/// tenth of ε_lim or less.
+#[test]
+fn quadratic_warm_start_lands_within_tolerance_at_most_samples() {
+    for name in [
+        "s61_euclid_external",
+        "s61_euclid_internal",
+        "s61_euclid_limited",
+        "s621_pseudo_circle_internal",
+        "s622_superquadric_rect_limited",
+        "s63_cyclic_free",
+        "s63_cyclic_obstacle",
+        "s64_moving_fixed_ee",
+        "s64_moving_linear",
+    ] {
+        let scenario = suite::builtin(name).unwrap().resolve(Some("fast")).unwrap();
+        let eps = scenario.build().unwrap().settings.eps_lim;
+        let run = suite::run(&scenario).unwrap();
+        let reports: Vec<_> = run.trajectory.samples.iter().filter_map(|s| s.report).collect();
+        let corrected = reports.iter().filter(|r| r.iterations > 0).count();
+        let share = corrected as f64 / reports.len() as f64;
+        assert!(share <= 0.25, "{name}/fast: {corrected} of {} samples needed a correction", reports.len());
+        let mut initial: Vec<f64> = reports.iter().map(|r| r.initial_residual).collect();
+        initial.sort_by(f64::total_cmp);
+        let median = initial[initial.len() / 2];
+        assert!(median <= 0.1 * eps, "{name}/fast: median first-iterate residual {median:e}");
+    }
+}
