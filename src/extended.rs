@@ -38,7 +38,9 @@ use nalgebra::DMatrix;
 use crate::chain::Chain;
 use crate::chainrule::{Accumulator, FrameDerivatives, MAX_POINTS};
 use crate::kinematics::{Frame, forward};
-use crate::nullspace::{Gram, MAX_TASK, RankDeficient, reduced_gradient};
+use crate::nullspace::{
+    Gram, MAX_TASK, RankDeficient, carry_with, project_with, reduced_gradient, reduced_gradient_with,
+};
 use crate::objective::{EvalScalar, Objective, TermContext};
 use crate::scalar::{Dual64, HyperDual64, Mat3};
 use crate::task::{Target, Task, orientation_error};
@@ -113,6 +115,10 @@ pub struct Extended {
     frames_h: Vec<Frame<HyperDual64>>,
     /// `∂ε_x/∂q`, m × n column-major.
     jac: Vec<f64>,
+    /// Cholesky factor of `J Jᵀ` for the current `jac`, made on first use after each evaluation
+    /// (`None`: not yet; `Some(false)`: rank-deficient).
+    gram: Gram<f64>,
+    gram_state: Option<bool>,
     /// `∂²ε_x/∂qᵢ∂q_k` at `[(i·n + k)·m + a]`.
     d2: Vec<f64>,
     grad: Vec<f64>,
@@ -148,6 +154,8 @@ impl Extended {
             qh: vec![HyperDual64::from(0.0); n],
             frames_h: vec![Frame::default(); n + 1],
             jac: vec![0.0; m * n],
+            gram: Gram::empty(),
+            gram_state: None,
             d2: vec![0.0; n * n * m],
             grad: vec![0.0; n],
             hess: vec![0.0; n * n],
@@ -233,6 +241,7 @@ impl Extended {
 
     /// [`Extended::first_order`] by the chain rule.
     pub fn first_order_chain(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
+        self.gram_state = None;
         let (n, m) = (self.n, self.m);
         let tip = self.chain_residual(problem, ctx, q);
         let mp = m.min(3);
@@ -285,6 +294,7 @@ impl Extended {
     /// [`Extended::first_order`] by automatic differentiation (`n` dual passes of the kinematics and
     /// the objective): the reference.
     pub fn first_order_ad(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
+        self.gram_state = None;
         let (n, m) = (self.n, self.m);
         let mut eps = [Dual64::from(0.0); 6];
         for i in 0..n {
@@ -307,10 +317,33 @@ impl Extended {
         }
     }
 
+    /// The Cholesky factor of `J Jᵀ` of the last evaluation, factored once per evaluation.
+    fn gram(&mut self) -> Result<&Gram<f64>, RankDeficient> {
+        if self.gram_state.is_none() {
+            self.gram_state = Some(self.gram.factor(&self.jac, self.m, self.n).is_ok());
+        }
+        if self.gram_state == Some(true) { Ok(&self.gram) } else { Err(RankDeficient) }
+    }
+
+    /// Projects `v` onto ker J of the last evaluation in place, `v ← (I − J⁺J) v`.
+    pub fn project_onto_kernel(&mut self, v: &mut [f64]) -> Result<(), RankDeficient> {
+        self.gram()?;
+        project_with(&self.gram, &self.jac, v);
+        Ok(())
+    }
+
+    /// Carries the reference basis `n0` to ker J of the last evaluation ([`crate::nullspace::carry`]);
+    /// `scratch` has length n.
+    pub fn carry_basis(&mut self, n0: &mut DMatrix<f64>, scratch: &mut [f64]) -> Result<f64, RankDeficient> {
+        self.gram()?;
+        Ok(carry_with(&self.gram, &self.jac, n0, scratch))
+    }
+
     /// Completes `ε` after [`Extended::first_order`]: the optimality block `−N(q)ᵀ∇φₑ`.
     pub fn finish_value(&mut self, n0: &DMatrix<f64>) -> Result<(), RankDeficient> {
         self.scratch.copy_from_slice(&self.grad);
-        reduced_gradient(&self.jac, self.m, &mut self.scratch, n0, &mut self.z)?;
+        self.gram()?;
+        reduced_gradient_with(&self.gram, &self.jac, &mut self.scratch, n0, &mut self.z);
         for (c, z) in self.z.iter().enumerate() {
             self.residual[self.m + c] = -z;
         }
@@ -351,6 +384,7 @@ impl Extended {
         n0: &DMatrix<f64>,
         q: &[f64],
     ) -> Result<(), RankDeficient> {
+        self.gram_state = None;
         let (n, m) = (self.n, self.m);
         let tip = self.chain_residual(problem, ctx, q);
         let mp = m.min(3);
@@ -447,6 +481,7 @@ impl Extended {
         n0: &DMatrix<f64>,
         q: &[f64],
     ) -> Result<(), RankDeficient> {
+        self.gram_state = None;
         let (n, m) = (self.n, self.m);
         let mut eps = [HyperDual64::from(0.0); 6];
         for i in 0..n {
@@ -515,7 +550,7 @@ impl Extended {
     /// (the derivative of `N₀ᵀ (g − Jᵀ G⁻¹ J g)`); one `f64` Cholesky factor for all columns.
     fn assemble_closed(&mut self, n0: &DMatrix<f64>) -> Result<(), RankDeficient> {
         let (n, m) = (self.n, self.m);
-        let gram = Gram::new(&self.jac, m, n)?;
+        let gram = *self.gram()?;
         let mut y = [0.0; MAX_TASK];
         for a in 0..m {
             y[a] = (0..n).map(|j| self.jac[a + m * j] * self.grad[j]).sum();

@@ -56,7 +56,7 @@ impl LuSolver {
     /// A solver for `n × n` systems; all memory is reserved here.
     pub fn new(n: usize) -> Self {
         let req = factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
-            .or(solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq));
+            .or(solve::solve_in_place_scratch::<usize, f64>(n, n, Par::Seq));
         LuSolver {
             n,
             lu: vec![0.0; n * n],
@@ -128,8 +128,9 @@ impl LuSolver {
         true
     }
 
-    /// `b ← a⁻¹ b` with the kept factor, through the explicit inverse (built by `n` solves the first
-    /// time after a [`Self::factor`], then a matrix-vector product): cheaper than two triangular
+    /// `b ← a⁻¹ b` with the kept factor, through the explicit inverse (built by one solve with the
+    /// `n` columns of the identity the first time after a [`Self::factor`], then a matrix-vector
+    /// product): cheaper than two triangular
     /// solves when one factor serves many right-hand sides, accurate to `cond(a)·ε` like the solve.
     /// `false` (and `b` untouched) when there is no factor or a result is not finite.
     pub fn solve_by_inverse(&mut self, b: &mut [f64]) -> bool {
@@ -138,16 +139,17 @@ impl LuSolver {
             return false;
         }
         if !self.inverse_ready {
-            let mut col = std::mem::take(&mut self.inverse);
-            for (c, column) in col.chunks_exact_mut(n).enumerate() {
-                column.fill(0.0);
-                column[c] = 1.0;
-                if !self.solve_factored(column) {
-                    self.inverse = col;
-                    return false;
-                }
+            self.inverse.fill(0.0);
+            for c in 0..n {
+                self.inverse[c * n + c] = 1.0;
             }
-            self.inverse = col;
+            let rhs = MatMut::from_column_major_slice_mut(&mut self.inverse, n, n);
+            let lu = faer::MatRef::from_column_major_slice(&self.lu, n, n);
+            let perm = faer::perm::PermRef::new_checked(&self.perm, &self.perm_inv, n);
+            solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, MemStack::new(&mut self.mem));
+            if self.inverse.iter().any(|v| !v.is_finite()) {
+                return false;
+            }
             self.inverse_ready = true;
         }
         self.rhs.fill(0.0);

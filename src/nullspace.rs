@@ -135,7 +135,7 @@ pub fn project<T: Scalar>(jac: &[T], m: usize, v: &mut [T]) -> Result<(), RankDe
 }
 
 #[inline(always)]
-fn project_with<T: Scalar>(gram: &Gram<T>, jac: &[T], v: &mut [T]) {
+pub(crate) fn project_with<T: Scalar>(gram: &Gram<T>, jac: &[T], v: &mut [T]) {
     let m = gram.m;
     let n = v.len();
     let mut jv = [T::zero(); MAX_TASK];
@@ -169,6 +169,26 @@ pub fn reduced_gradient<T: Scalar>(
     out: &mut [T],
 ) -> Result<(), RankDeficient> {
     project(jac, m, g)?;
+    reduced_from_projected(g, n0, out);
+    Ok(())
+}
+
+/// [`reduced_gradient`] with the factor of `J Jᵀ` already made.
+#[inline]
+pub(crate) fn reduced_gradient_with<T: Scalar>(
+    gram: &Gram<T>,
+    jac: &[T],
+    g: &mut [T],
+    n0: &DMatrix<f64>,
+    out: &mut [T],
+) {
+    project_with(gram, jac, g);
+    reduced_from_projected(g, n0, out);
+}
+
+/// `out = N₀ᵀ g` for a projected gradient `g`.
+#[inline(always)]
+fn reduced_from_projected<T: Scalar>(g: &[T], n0: &DMatrix<f64>, out: &mut [T]) {
     let n = g.len();
     for (c, o) in out.iter_mut().enumerate() {
         let col = n0.column(c);
@@ -178,7 +198,6 @@ pub fn reduced_gradient<T: Scalar>(
         }
         *o = s;
     }
-    Ok(())
 }
 
 /// Carries the reference basis `n0` (n × r) to the configuration whose Jacobian is `jac` (m × n,
@@ -191,12 +210,17 @@ pub fn carry(
     n0: &mut DMatrix<f64>,
     scratch: &mut [f64],
 ) -> Result<f64, RankDeficient> {
+    let gram = Gram::new(jac, m, n0.nrows())?;
+    Ok(carry_with(&gram, jac, n0, scratch))
+}
+
+/// [`carry`] with the factor of `J Jᵀ` already made.
+pub(crate) fn carry_with(gram: &Gram<f64>, jac: &[f64], n0: &mut DMatrix<f64>, scratch: &mut [f64]) -> f64 {
     let (n, r) = n0.shape();
-    let gram = Gram::new(jac, m, n)?;
     let mut worst = f64::INFINITY;
     for c in 0..r {
         scratch.copy_from_slice(n0.column(c).as_slice());
-        project_with(&gram, jac, scratch);
+        project_with(gram, jac, scratch);
         for p in 0..c {
             let d: f64 = (0..n).map(|j| scratch[j] * n0[(j, p)]).sum();
             for j in 0..n {
@@ -211,5 +235,5 @@ pub fn carry(
             }
         }
     }
-    Ok(if r == 0 { 1.0 } else { worst })
+    if r == 0 { 1.0 } else { worst }
 }

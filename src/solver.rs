@@ -28,7 +28,6 @@ use nalgebra::DMatrix;
 
 use crate::extended::{Derivatives, EvalContext, Extended, Problem};
 use crate::linalg::{LuSolver, null_space};
-use crate::nullspace::carry;
 use crate::objective::SampleInfo;
 use crate::task::Target;
 
@@ -94,19 +93,23 @@ pub struct Settings {
     pub warm_start: WarmStart,
 }
 
-/// The first iterate of a path sample: a closed set. The extrapolations use the solutions of the
-/// previous samples (`q_{k−1}`, `q_{k−2}`, `q_{k−3}`) and apply only when those samples converged;
-/// otherwise the previous solution is used. The solved equations and the stopping test are the
-/// same, so only the number of corrections changes; `q_prev` of the objective terms stays `q_{k−1}`.
+/// The first iterate of a path sample: a closed set. The extrapolations use the previous samples'
+/// solutions (`q_{k−1}`, `q_{k−2}`, `q_{k−3}`) through their Newton root estimates
+/// ([`Solver::root_estimate`]): the roots are extrapolated across ker J and the increments
+/// `r_j − q_{j−1}` along it, so the tolerance-level error of the accepted solutions is not amplified
+/// (see `Tracker` in [`crate::tracker`]). They apply only when those samples converged; otherwise
+/// the previous solution is used. The solved equations and the stopping test are the same, so only
+/// the number of corrections changes; `q_prev` of the objective terms stays `q_{k−1}`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WarmStart {
     /// `q_{k−1}` (the paper's choice).
     #[default]
     Previous,
-    /// `2 q_{k−1} − q_{k−2}` (error `O(Δt²)` on a smooth joint trajectory).
+    /// `2 r_{k−1} − r_{k−2} + P (e_{k−1} − e_{k−2})` (error `O(Δt²)` on a smooth joint trajectory).
     Linear,
-    /// `3 q_{k−1} − 3 q_{k−2} + q_{k−3}` (error `O(Δt³)`).
+    /// `3 r_{k−1} − 3 r_{k−2} + r_{k−3} + P (e_{k−1} − 2e_{k−2} + e_{k−3})` (error `O(Δt³)`); `r`: root
+    /// estimates, `e = q − r`, `P = I − J⁺J`.
     Quadratic,
 }
 
@@ -284,6 +287,12 @@ impl Solver {
         self.refreshes
     }
 
+    /// Projects `v` onto ker J of the last evaluation, `v ← (I − J⁺J) v`; `false` (and `v`
+    /// untouched) when that `J` is rank-deficient. Allocates nothing.
+    pub fn project_onto_kernel(&mut self, v: &mut [f64]) -> bool {
+        self.ext.project_onto_kernel(v).is_ok()
+    }
+
     /// The workspace of the last evaluation (residual, `J_e`, gradients).
     pub fn extended(&self) -> &Extended {
         &self.ext
@@ -343,7 +352,7 @@ impl Solver {
         let carried = if moved {
             self.q_carry.copy_from_slice(q);
             self.carried = true;
-            carry(self.ext.task_jacobian(), m, &mut self.n0, &mut self.scratch)
+            self.ext.carry_basis(&mut self.n0, &mut self.scratch)
         } else {
             Ok(1.0)
         };
@@ -455,12 +464,9 @@ impl Solver {
             return false;
         }
         self.dq.copy_from_slice(&self.ext.residual);
-        let reuse = self.settings.rule == Rule::Newton && self.settings.jacobian == JacobianPolicy::Reuse;
-        // With reuse the explicit inverse is (or will be) built for the chord steps anyway; otherwise
-        // the factor changes at every correction and two triangular solves are cheaper.
-        let ok =
-            if reuse { self.lu.solve_by_inverse(&mut self.dq) } else { self.lu.solve_factored(&mut self.dq) };
-        if !ok {
+        // Through the explicit inverse, built once per factor: with a good warm start the factor
+        // changes only at the rare corrected samples.
+        if !self.lu.solve_by_inverse(&mut self.dq) {
             return false;
         }
         for (o, d) in out.iter_mut().zip(&self.dq) {

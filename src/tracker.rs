@@ -11,7 +11,6 @@ use std::time::Instant;
 use crate::error::{Error, Result};
 use crate::extended::Problem;
 use crate::kinematics::{Frame, forward};
-use crate::nullspace::project;
 use crate::objective::{SampleInfo, TermContext};
 use crate::path::Path;
 use crate::scalar::{IDENTITY, Mat3};
@@ -259,8 +258,7 @@ impl Tracker {
             self.q[j] = p;
             self.work[j] = d;
         }
-        let m = self.problem.task.dim();
-        if project(self.solver.extended().task_jacobian(), m, &mut self.work).is_ok() {
+        if self.solver.project_onto_kernel(&mut self.work) {
             for (q, d) in self.q.iter_mut().zip(&self.work) {
                 *q += d;
             }
