@@ -52,10 +52,11 @@ fn root_estimate_is_much_closer_to_the_root() {
     }
 }
 
-/// With the quadratic warm start (variant `fast`), at most a quarter of the samples of every
-/// obstacle scenario and of the cyclic free path need a correction (extrapolating the solutions
-/// themselves needed one in ~77 % of the samples), and the median first-iterate residual is a
-/// tenth of ε_lim or less.
+/// With the quadratic warm start (variant `fast`), at most 12 % of the samples of every obstacle
+/// scenario and of the cyclic free path need a correction (measured: 0.7 % on s63 to 9.9 % on the
+/// external penalty, whose gradient has a kink at h = 0; extrapolating the solutions themselves
+/// needed one in ~77 % of the samples), and the median first-iterate residual is a tenth of ε_lim
+/// or less.
 #[test]
 fn quadratic_warm_start_lands_within_tolerance_at_most_samples() {
     for name in [
@@ -75,7 +76,7 @@ fn quadratic_warm_start_lands_within_tolerance_at_most_samples() {
         let reports: Vec<_> = run.trajectory.samples.iter().filter_map(|s| s.report).collect();
         let corrected = reports.iter().filter(|r| r.iterations > 0).count();
         let share = corrected as f64 / reports.len() as f64;
-        assert!(share <= 0.25, "{name}/fast: {corrected} of {} samples needed a correction", reports.len());
+        assert!(share <= 0.12, "{name}/fast: {corrected} of {} samples needed a correction", reports.len());
         let mut initial: Vec<f64> = reports.iter().map(|r| r.initial_residual).collect();
         initial.sort_by(f64::total_cmp);
         let median = initial[initial.len() / 2];
