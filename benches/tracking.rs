@@ -5,10 +5,11 @@
 //! Groups (ids `group/function`):
 //! * `4r/<scenario>/<variant>`: the built-in 4R scenarios, Newton and inversion-free;
 //! * `arm6d/<arm>/<obstacles>`: 6-D pose tracking on `arm7` and the Panda with 0, 1, 10 and 100
-//!   superquadric obstacles (see `common::arm_tracker`); `<obstacles>_reuse`: the same with Newton's
-//!   Jacobian reuse ([`elude::solver::JacobianPolicy::Reuse`]); `<obstacles>_fast`: reuse and the
-//!   quadratic warm start ([`elude::solver::WarmStart::Quadratic`]); the 4R `newton_reuse` and
-//!   `newton_fast` are the scenario variants `reuse` and `fast`;
+//!   superquadric obstacles (see `common::arm_tracker`); `<obstacles>_predict`: the same with the
+//!   quadratic warm start ([`elude::solver::WarmStart::Quadratic`]); `<obstacles>_reuse`: with
+//!   Newton's Jacobian reuse ([`elude::solver::JacobianPolicy::Reuse`]); `<obstacles>_fast`: both;
+//!   the 4R `newton_predict`, `newton_reuse` and `newton_fast` are the scenario variants `predict`,
+//!   `reuse` and `fast`;
 //! * `planar_nr/<n>`: planar n-R chains, one circular obstacle (cost vs number of joints);
 //! * `k/<robot>`: k's `JacobianIkSolver` (tolerance 1e-6, gain 1, warm-started) on the 4R circle C1,
 //!   on `arm7` and on the Panda, same paths.
@@ -51,14 +52,15 @@ fn bench_tracker(c: &mut Criterion, group: &str, id: &str, build: Build) {
 
 fn samples_4r(c: &mut Criterion) {
     for (name, variants) in [
-        ("s63_cyclic_free", &["newton", "reuse", "fast", "inversion_free"][..]),
-        ("s61_euclid_limited", &["avoid", "reuse", "fast", "inversion_free"]),
+        ("s63_cyclic_free", &["newton", "predict", "reuse", "fast", "inversion_free"][..]),
+        ("s61_euclid_limited", &["avoid", "predict", "reuse", "fast", "inversion_free"]),
         ("s622_superquadric_rect_limited", &["avoid", "inversion_free"]),
         ("s64_moving_linear", &["avoid", "inversion_free"]),
     ] {
         for &v in variants {
             let label = match v {
                 "avoid" => "newton",
+                "predict" => "newton_predict",
                 "reuse" => "newton_reuse",
                 "fast" => "newton_fast",
                 v => v,
@@ -80,11 +82,12 @@ fn samples_arm(c: &mut Criterion) {
                 Box::new(move || common::arm_tracker(&chain, &q0, obstacles, Settings::default()));
             bench_tracker(c, "arm6d", &format!("{}/{obstacles}", arm.name()), build);
         }
-        // Newton with Jacobian reuse (chord steps while they converge), then also with the
-        // quadratic warm start, 0 and 10 obstacles.
+        // Newton with the quadratic warm start (J_e at every correction), with Jacobian reuse
+        // (chord steps while they converge), and with both, 0 and 10 obstacles.
+        let predict = Settings { warm_start: WarmStart::Quadratic, ..Settings::default() };
         let reuse = Settings { jacobian: JacobianPolicy::Reuse, ..Settings::default() };
         let fast = Settings { warm_start: WarmStart::Quadratic, ..reuse };
-        for (label, settings) in [("reuse", reuse), ("fast", fast)] {
+        for (label, settings) in [("predict", predict), ("reuse", reuse), ("fast", fast)] {
             for obstacles in [0usize, 10] {
                 let (chain, q0) = (chain.clone(), arm.q0());
                 let build: Build = Box::new(move || common::arm_tracker(&chain, &q0, obstacles, settings));

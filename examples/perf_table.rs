@@ -92,20 +92,29 @@ fn main() {
     println!("|---|---:|---:|");
     for (num, den, target) in [
         ("4r/s61_euclid_limited/newton", "k/4r_circle", "≤ 0.25"),
+        ("4r/s61_euclid_limited/newton_predict", "k/4r_circle", "≤ 0.25"),
         ("4r/s61_euclid_limited/newton_reuse", "k/4r_circle", "≤ 0.25"),
         ("4r/s61_euclid_limited/newton_fast", "k/4r_circle", "≤ 0.25"),
         ("4r/s63_cyclic_free/newton", "k/4r_circle", ""),
+        ("4r/s63_cyclic_free/newton_predict", "k/4r_circle", ""),
         ("4r/s63_cyclic_free/newton_reuse", "k/4r_circle", ""),
         ("4r/s63_cyclic_free/newton_fast", "k/4r_circle", ""),
         ("arm6d/panda/0", "k/panda_6d", ""),
         ("arm6d/panda/10", "k/panda_6d", "≤ 1.5"),
+        ("arm6d/panda/0_predict", "k/panda_6d", ""),
+        ("arm6d/panda/10_predict", "k/panda_6d", "≤ 1.5"),
         ("arm6d/panda/0_reuse", "k/panda_6d", ""),
         ("arm6d/panda/10_reuse", "k/panda_6d", "≤ 1.5"),
         ("arm6d/panda/0_fast", "k/panda_6d", ""),
         ("arm6d/panda/10_fast", "k/panda_6d", "≤ 1.5"),
-        ("arm6d/arm7/10_reuse", "k/arm7_6d", ""),
         ("arm6d/arm7/0", "k/arm7_6d", ""),
         ("arm6d/arm7/10", "k/arm7_6d", ""),
+        ("arm6d/arm7/0_predict", "k/arm7_6d", ""),
+        ("arm6d/arm7/10_predict", "k/arm7_6d", ""),
+        ("arm6d/arm7/0_reuse", "k/arm7_6d", ""),
+        ("arm6d/arm7/10_reuse", "k/arm7_6d", ""),
+        ("arm6d/arm7/0_fast", "k/arm7_6d", ""),
+        ("arm6d/arm7/10_fast", "k/arm7_6d", ""),
     ] {
         if let (Some(a), Some(b)) = (get(num), get(den)) {
             println!("| `{num}` / `{den}` | {:.3} | {target} |", a / b);

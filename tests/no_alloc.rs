@@ -76,6 +76,7 @@ fn tracking_with_obstacles_allocates_nothing_per_sample() {
     for (name, variant) in [
         ("s61_euclid_limited", "avoid"),
         ("s61_euclid_limited", "reuse"),
+        ("s61_euclid_limited", "predict"),
         ("s61_euclid_limited", "fast"),
         ("s622_superquadric_rect_limited", "avoid"),
         ("s621_pseudo_circle_internal", "avoid"),

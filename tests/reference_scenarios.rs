@@ -48,9 +48,9 @@ fn moving_obstacle_with_fixed_end_effector_keeps_the_error_below_a_micrometre() 
     assert!(s.clearance_min.unwrap() > 0.0);
 }
 
-/// Newton with Jacobian reuse (`reuse`) and with the quadratic warm start as well (`fast`) solve the
-/// same equations to the same tolerance: every avoidance property holds, the joint trajectories agree
-/// with the every-iteration Newton run, and they need fewer `J_e`.
+/// Newton with the quadratic warm start (`predict`), with Jacobian reuse (`reuse`) and with both
+/// (`fast`) solve the same equations to the same tolerance: every avoidance property holds, the joint
+/// trajectories agree with the every-iteration Newton run, and they need fewer `J_e`.
 #[test]
 fn jacobian_reuse_and_extrapolated_warm_start_reach_the_same_solutions() {
     let run = |name: &str, variant: &str| {
@@ -62,7 +62,7 @@ fn jacobian_reuse_and_extrapolated_warm_start_reach_the_same_solutions() {
         let jacobians = |r: &elude::suite::RunOutput| -> usize {
             r.trajectory.samples.iter().filter_map(|s| s.report.map(|r| r.jacobians)).sum()
         };
-        for variant in ["reuse", "fast"] {
+        for variant in ["predict", "reuse", "fast"] {
             let r = run(name, variant);
             let s = &r.summary;
             assert!(s.converged_all, "{name}/{variant}: {:?}", s.statuses);
