@@ -8,6 +8,8 @@
 //!
 //! Frames: the base frame is the root link's frame; every pose the library returns is expressed in it.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use crate::error::{Error, Result};
 use crate::joint::{Joint, JointKind, Limits, Link, Origin};
 use crate::scalar::{IDENTITY, Mat3, Vec3, axis_angle, mat_mul, mat_vec};
@@ -71,7 +73,7 @@ impl Segment {
 }
 
 /// An immutable serial kinematic chain.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Chain {
     name: String,
     joints: Vec<Joint>,
@@ -79,9 +81,32 @@ pub struct Chain {
     locked: Vec<(String, f64)>,
     segments: Vec<Segment>,
     tip: Transform,
+    /// Unique per [`Chain::new`] call and shared by clones (the chain is immutable): lets caches of
+    /// kinematic results tell chains apart.
+    id: u64,
+}
+
+/// Source of [`Chain`] ids.
+static NEXT_CHAIN_ID: AtomicU64 = AtomicU64::new(1);
+
+impl PartialEq for Chain {
+    /// Equal kinematics and names (the id is not compared).
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+            && self.joints == other.joints
+            && self.links == other.links
+            && self.locked == other.locked
+            && self.segments == other.segments
+            && self.tip == other.tip
+    }
 }
 
 impl Chain {
+    /// The chain's identity for caches: equal for clones, different for chains built separately.
+    pub(crate) fn id(&self) -> u64 {
+        self.id
+    }
+
     /// Builds a chain from its joints in root→tip order and the links they connect
     /// (`links[0]` the root, `links[i + 1]` the child of `joints[i]`).
     ///
@@ -149,7 +174,8 @@ impl Chain {
         if segments.is_empty() {
             return Err(Error::Chain(format!("chain '{name}' has no actuated joint")));
         }
-        Ok(Chain { name, joints, links, locked, segments, tip: acc })
+        let id = NEXT_CHAIN_ID.fetch_add(1, Ordering::Relaxed);
+        Ok(Chain { name, joints, links, locked, segments, tip: acc, id })
     }
 
     /// A planar chain of revolute joints about z with the given link lengths [m] along x, limits

@@ -104,9 +104,11 @@ pub struct Extended {
     m: usize,
     mode: Derivatives,
     kin: FrameDerivatives,
-    /// The joint positions `kin` was computed at (`kin_valid`): repeated evaluations at the same `q`
-    /// (the value check, then `J_e`) share one forward pass.
+    /// The chain ([`Chain::id`](crate::chain::Chain)) and joint positions `kin` was computed at
+    /// (`kin_valid`): repeated evaluations at the same `q` (the value check, then `J_e`; the last
+    /// iterate of a sample and the first of the next) share one forward pass.
     kin_q: Vec<f64>,
+    kin_chain: u64,
     kin_valid: bool,
     acc_scratch: Vec<f64>,
     qd: Vec<Dual64>,
@@ -147,6 +149,7 @@ impl Extended {
             mode: Derivatives::default(),
             kin: FrameDerivatives::new(n),
             kin_q: vec![0.0; n],
+            kin_chain: 0,
             kin_valid: false,
             acc_scratch: vec![0.0; 3 * MAX_POINTS * n.max(1)],
             qd: vec![Dual64::from(0.0); n],
@@ -177,16 +180,20 @@ impl Extended {
         self.mode = mode;
     }
 
-    /// Forgets the cached forward pass. Evaluations at the same `q` reuse the frames of the previous
-    /// one, which assumes the same chain: call this when the next evaluation is for another problem
-    /// (the solver does at the start of every sample).
+    /// Forgets the cached forward pass (evaluations on the same chain at bitwise the same `q` reuse
+    /// it; a different chain is recognised by itself), e.g. to time evaluations from scratch.
     pub fn invalidate_kinematics(&mut self) {
         self.kin_valid = false;
     }
 
-    /// The frames of the last chain-rule evaluation when it was at exactly `q` (bitwise), else `None`.
-    pub fn frames_at(&self, q: &[f64]) -> Option<&[Frame<f64>]> {
-        (self.kin_valid && self.kin_q == q).then(|| self.kin.frames())
+    /// The frames of the last chain-rule evaluation when it was on `chain` at exactly `q` (bitwise),
+    /// else `None`.
+    pub fn frames_at(&self, chain: &Chain, q: &[f64]) -> Option<&[Frame<f64>]> {
+        self.kin_cached(chain, q).then(|| self.kin.frames())
+    }
+
+    fn kin_cached(&self, chain: &Chain, q: &[f64]) -> bool {
+        self.kin_valid && self.kin_chain == chain.id() && self.kin_q == q
     }
 
     /// How the default entry points differentiate.
@@ -227,9 +234,10 @@ impl Extended {
     /// Frames and their derivatives at `q` (chain rule), and the task block of `ε`; returns the tip.
     fn chain_residual(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) -> Frame<f64> {
         let m = self.m;
-        if !(self.kin_valid && self.kin_q == q) {
+        if !self.kin_cached(&problem.chain, q) {
             self.kin.compute(&problem.chain, q);
             self.kin_q.copy_from_slice(q);
+            self.kin_chain = problem.chain.id();
             self.kin_valid = true;
         }
         let tip = self.kin.frames()[self.n];

@@ -354,7 +354,6 @@ impl Solver {
             return report;
         }
         let ctx = EvalContext { target, q_prev: sample.q_prev, t: sample.t };
-        self.ext.invalidate_kinematics();
         // Iteration 0: carry N₀ to the warm start (with Jacobian reuse only when the joints moved by
         // more than CARRY_STEP since the last carry), then evaluate ε.
         self.ext.first_order(problem, &ctx, q);

@@ -302,7 +302,7 @@ impl Tracker {
         let micros = start.elapsed().as_secs_f64() * 1e6;
         let n = self.problem.dof();
         // The solver's last evaluation is usually at the returned q: reuse its frames.
-        match self.solver.extended().frames_at(&self.q) {
+        match self.solver.extended().frames_at(&self.problem.chain, &self.q) {
             Some(f) => self.frames.copy_from_slice(f),
             None => forward(&self.problem.chain, &self.q, &mut self.frames),
         }
