@@ -4,8 +4,9 @@
 //! It depends on the previous sample, so it is not repeatable on closed paths. Fast path in closed form:
 //! `∂φ/∂qᵢ = μᵢ (qᵢ − qᵢ(k−1))`, `∂²φ/∂qᵢ² = μᵢ`.
 
+use super::quadratic::Quadratic;
 use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
-use crate::scalar::{Scalar, c};
+use crate::scalar::Scalar;
 
 /// `½ Σ μᵢ (qᵢ − qᵢ(k−1))²` [rad²].
 #[derive(Debug, Clone, PartialEq)]
@@ -24,6 +25,10 @@ impl MinDisplacement {
     pub fn weights(&self) -> &[f64] {
         &self.mu
     }
+
+    fn quadratic<'a>(&'a self, q_prev: &'a [f64]) -> Quadratic<'a> {
+        Quadratic { weights: &self.mu, centre: q_prev, scale: &[] }
+    }
 }
 
 impl Term for MinDisplacement {
@@ -32,12 +37,7 @@ impl Term for MinDisplacement {
     }
 
     fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {
-        let mut s = T::zero();
-        for (i, &mu) in self.mu.iter().enumerate() {
-            let d = ctx.q[i] - c::<T>(ctx.q_prev[i]);
-            s += d * d * (0.5 * mu);
-        }
-        s
+        self.quadratic(ctx.q_prev).value(ctx)
     }
 
     fn has_derivatives(&self) -> bool {
@@ -52,10 +52,6 @@ impl Term for MinDisplacement {
         weight: f64,
         acc: &mut Accumulator<'_>,
     ) {
-        for (i, &mu) in self.mu.iter().enumerate() {
-            let d = ctx.q[i] - ctx.q_prev[i];
-            acc.value += weight * 0.5 * mu * d * d;
-            acc.add_joint(i, weight, mu * d, mu);
-        }
+        self.quadratic(ctx.q_prev).accumulate(ctx.q, weight, acc);
     }
 }

@@ -4,9 +4,10 @@
 //! Fast path in closed form, with `sᵢ = 1/(q_maxᵢ − q_minᵢ)`: `∂φ/∂qᵢ = wᵢ sᵢ² (qᵢ − q̄ᵢ)`,
 //! `∂²φ/∂qᵢ² = wᵢ sᵢ²`.
 
+use super::quadratic::Quadratic;
 use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
 use crate::chain::Chain;
-use crate::scalar::{Scalar, c};
+use crate::scalar::Scalar;
 
 /// `½ Σ wᵢ ((qᵢ − q̄ᵢ)/(q_maxᵢ − q_minᵢ))²`.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,6 +18,10 @@ pub struct JointLimits {
 }
 
 impl JointLimits {
+    fn quadratic(&self) -> Quadratic<'_> {
+        Quadratic { weights: &self.weights, centre: &self.mid, scale: &self.inv_range }
+    }
+
     /// From the chain's joint ranges, with per-joint weights.
     pub fn new(chain: &Chain, weights: Vec<f64>) -> crate::Result<Self> {
         check_weights("weights", &weights, chain.dof())?;
@@ -44,12 +49,7 @@ impl Term for JointLimits {
     }
 
     fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {
-        let mut s = T::zero();
-        for i in 0..self.weights.len() {
-            let d = (ctx.q[i] - c::<T>(self.mid[i])) * self.inv_range[i];
-            s += d * d * (0.5 * self.weights[i]);
-        }
-        s
+        self.quadratic().value(ctx)
     }
 
     fn has_derivatives(&self) -> bool {
@@ -64,11 +64,6 @@ impl Term for JointLimits {
         weight: f64,
         acc: &mut Accumulator<'_>,
     ) {
-        for i in 0..self.weights.len() {
-            let (w, s) = (self.weights[i], self.inv_range[i]);
-            let d = ctx.q[i] - self.mid[i];
-            acc.value += weight * 0.5 * w * (d * s) * (d * s);
-            acc.add_joint(i, weight, w * s * s * d, w * s * s);
-        }
+        self.quadratic().accumulate(ctx.q, weight, acc);
     }
 }

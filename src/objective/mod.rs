@@ -22,6 +22,7 @@
 mod displacement;
 mod joint_limits;
 mod posture;
+mod quadratic;
 
 pub use displacement::MinDisplacement;
 pub use joint_limits::JointLimits;

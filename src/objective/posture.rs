@@ -2,8 +2,9 @@
 //! method is repeatable with it on closed paths. Fast path in closed form:
 //! `∂φ/∂qᵢ = wᵢ (qᵢ − q_restᵢ)`, `∂²φ/∂qᵢ² = wᵢ`.
 
+use super::quadratic::Quadratic;
 use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
-use crate::scalar::{Scalar, c};
+use crate::scalar::Scalar;
 
 /// `½ Σ wᵢ (qᵢ − q_restᵢ)²` [rad²].
 #[derive(Debug, Clone, PartialEq)]
@@ -13,6 +14,10 @@ pub struct Posture {
 }
 
 impl Posture {
+    fn quadratic(&self) -> Quadratic<'_> {
+        Quadratic { weights: &self.weights, centre: &self.rest, scale: &[] }
+    }
+
     /// With per-joint weights and the rest posture (same lengths, finite).
     pub fn new(weights: Vec<f64>, rest: Vec<f64>) -> crate::Result<Self> {
         check_weights("weights", &weights, rest.len())?;
@@ -27,12 +32,7 @@ impl Term for Posture {
     }
 
     fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {
-        let mut s = T::zero();
-        for (i, (&w, &r)) in self.weights.iter().zip(&self.rest).enumerate() {
-            let d = ctx.q[i] - c::<T>(r);
-            s += d * d * (0.5 * w);
-        }
-        s
+        self.quadratic().value(ctx)
     }
 
     fn has_derivatives(&self) -> bool {
@@ -47,10 +47,6 @@ impl Term for Posture {
         weight: f64,
         acc: &mut Accumulator<'_>,
     ) {
-        for (i, (&w, &r)) in self.weights.iter().zip(&self.rest).enumerate() {
-            let d = ctx.q[i] - r;
-            acc.value += weight * 0.5 * w * d * d;
-            acc.add_joint(i, weight, w * d, w);
-        }
+        self.quadratic().accumulate(ctx.q, weight, acc);
     }
 }
