@@ -123,15 +123,17 @@ impl Summary {
     }
 }
 
-/// Writes `trajectory.csv`: header `k,t,q1..qn,xd1..xdm,x1..xm,iterations,residual,status,clearance`.
-/// Sample 0 has status `start`, iterations 0 and an empty residual; missing clearances are empty.
+/// Writes `trajectory.csv`: header
+/// `k,t,q1..qn,xd1..xdm,x1..xm,iterations,initial_residual,residual,status,clearance` (`initial_residual`:
+/// `‖ε‖₂` at the warm start). Sample 0 has status `start`, iterations 0 and empty residuals; missing
+/// clearances are empty.
 pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()> {
     let (n, m) = (traj.n, traj.m);
     let mut header = vec!["k".to_string(), "t".to_string()];
     header.extend((1..=n).map(|i| format!("q{i}")));
     header.extend((1..=m).map(|i| format!("xd{i}")));
     header.extend((1..=m).map(|i| format!("x{i}")));
-    header.extend(["iterations", "residual", "status", "clearance"].map(String::from));
+    header.extend(["iterations", "initial_residual", "residual", "status", "clearance"].map(String::from));
     writeln!(out, "{}", header.join(","))?;
     for (k, s) in traj.samples.iter().enumerate() {
         write!(out, "{},{}", s.k, s.t)?;
@@ -145,8 +147,10 @@ pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()>
             write!(out, ",{v}")?;
         }
         match s.report {
-            Some(r) => write!(out, ",{},{},{}", r.iterations, r.residual, r.status.name())?,
-            None => write!(out, ",0,,start")?,
+            Some(r) => {
+                write!(out, ",{},{},{},{}", r.iterations, r.initial_residual, r.residual, r.status.name())?
+            }
+            None => write!(out, ",0,,,start")?,
         }
         match s.observation.clearance {
             Some(c) => writeln!(out, ",{c}")?,
@@ -154,4 +158,37 @@ pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()>
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every row has the header's columns, and the solver columns hold the sample's report.
+    #[test]
+    fn trajectory_csv_rows_match_the_header_and_the_reports() {
+        let scenario = crate::suite::builtin("s61_euclid_limited").unwrap().resolve(Some("fast")).unwrap();
+        let traj = crate::suite::run(&scenario).unwrap().trajectory;
+        let mut out = Vec::new();
+        write_csv(&traj, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (it, r0, r, st) = (col("iterations"), col("initial_residual"), col("residual"), col("status"));
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        assert_eq!(rows.len(), traj.samples.len());
+        for (row, s) in rows.iter().zip(&traj.samples) {
+            assert_eq!(row.len(), header.len(), "sample {}", s.k);
+            match s.report {
+                None => assert_eq!((row[it], row[r0], row[r], row[st]), ("0", "", "", "start")),
+                Some(rep) => {
+                    assert_eq!(row[it].parse::<usize>().unwrap(), rep.iterations);
+                    assert_eq!(row[r0].parse::<f64>().unwrap(), rep.initial_residual);
+                    assert_eq!(row[r].parse::<f64>().unwrap(), rep.residual);
+                    assert_eq!(row[st], rep.status.name());
+                }
+            }
+        }
+    }
 }
