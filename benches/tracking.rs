@@ -10,6 +10,8 @@
 //!   Newton's Jacobian reuse ([`elude::solver::JacobianPolicy::Reuse`]); `<obstacles>_fast`: both;
 //!   the 4R `newton_predict`, `newton_reuse` and `newton_fast` are the scenario variants `predict`,
 //!   `reuse` and `fast`;
+//! * `arm6d/<arm>/10_internal[_predict|_fast]`: the 10 obstacles with the internal penalty, so that
+//!   every constraint is active (gradient and Hessian at every evaluation);
 //! * `planar_nr/<n>`: planar n-R chains, one circular obstacle (cost vs number of joints);
 //! * `k/<robot>`: k's `JacobianIkSolver` (tolerance 1e-6, gain 1, warm-started) on the 4R circle C1,
 //!   on `arm7` and on the Panda, same paths.
@@ -93,6 +95,15 @@ fn samples_arm(c: &mut Criterion) {
                 let build: Build = Box::new(move || common::arm_tracker(&chain, &q0, obstacles, settings));
                 bench_tracker(c, "arm6d", &format!("{}/{obstacles}_{label}", arm.name()), build);
             }
+        }
+        // Every constraint of the 10 obstacles active (internal penalty): gradients and Hessians of
+        // all of them at every evaluation.
+        for (label, settings) in [("", Settings::default()), ("_predict", predict), ("_fast", fast)] {
+            let (chain, q0) = (chain.clone(), arm.q0());
+            let build: Build = Box::new(move || {
+                common::arm_tracker_with(&chain, &q0, 10, settings, elude::penalty::Penalty::Internal)
+            });
+            bench_tracker(c, "arm6d", &format!("{}/10_internal{label}", arm.name()), build);
         }
     }
 }

@@ -148,14 +148,16 @@ pub fn tip(chain: &Chain, q0: &[f64]) -> (Vec3<f64>, Mat3<f64>) {
 
 /// The obstacle constraints of the arm benchmarks: `count` box-like superquadrics
 /// (`S = (x/a)⁴ + (y/b)⁴ + (z/c)⁴ − 1`, half extents 0.06 m), each constraining 10 points of the arm
-/// (mid-points and ends of links 2…6), margin 0.05 m, limited internal penalty `h₀ = −400`, weight
-/// 1e-4.
+/// (mid-points and ends of links 2…6), margin 0.05 m, weight 1e-4, with `penalty` (the benchmarks:
+/// limited internal `h₀ = −400`, or internal).
 ///
 /// Obstacle 0 sits 0.22 m beyond the start of the tip path (radially, away from the base): its
 /// penalty acts during the lap. The others lie on rings of radius 0.75–1.2 m around the base at
-/// heights 0.1–0.9 m, at azimuths 60°…300° away from the arm, so they cost an evaluation each but do
-/// not push.
-pub fn arm_obstacles(chain: &Chain, q0: &[f64], count: usize) -> Vec<ObstacleConstraint> {
+/// heights 0.1–0.9 m, at azimuths 60°…300° away from the arm: with the limited internal penalty
+/// they are out of its range (one `f64` evaluation per constraint, they do not push); with the
+/// internal penalty (`−1/h`, acting everywhere) every constraint's gradient and Hessian are
+/// computed at every evaluation.
+pub fn arm_obstacles(chain: &Chain, q0: &[f64], count: usize, penalty: Penalty) -> Vec<ObstacleConstraint> {
     let (p0, _) = tip(chain, q0);
     let n = chain.dof();
     let radii: Vec<f64> = (0..n).map(|k| chain.link_radius(k).unwrap_or(0.05)).collect();
@@ -180,7 +182,7 @@ pub fn arm_obstacles(chain: &Chain, q0: &[f64], count: usize) -> Vec<ObstacleCon
                 shape,
                 0.05,
                 MarginMode::Paper,
-                Penalty::LimitedInternal { h0: -400.0 },
+                penalty,
                 Arc::new(Static(Pose { rotation: IDENTITY, translation: centre })),
                 &radii,
                 None,
@@ -190,12 +192,27 @@ pub fn arm_obstacles(chain: &Chain, q0: &[f64], count: usize) -> Vec<ObstacleCon
         .collect()
 }
 
+/// The penalty of most arm benchmarks: limited internal, `h₀ = −400`.
+pub const ARM_PENALTY: Penalty = Penalty::LimitedInternal { h0: -400.0 };
+
 /// A 6-D pose tracker on `chain` from `q0` with the minimum-displacement objective and `obstacles`
-/// obstacles (see [`arm_obstacles`]); Newton, η = 1, ε_lim = 1e-6, N_max = 50.
+/// obstacles (see [`arm_obstacles`]) with [`ARM_PENALTY`]; Newton, η = 1, ε_lim = 1e-6, N_max = 50,
+/// unless `settings` say otherwise.
 pub fn arm_tracker(chain: &Chain, q0: &[f64], obstacles: usize, settings: Settings) -> Tracker {
+    arm_tracker_with(chain, q0, obstacles, settings, ARM_PENALTY)
+}
+
+/// [`arm_tracker`] with another penalty for the obstacles.
+pub fn arm_tracker_with(
+    chain: &Chain,
+    q0: &[f64],
+    obstacles: usize,
+    settings: Settings,
+    penalty: Penalty,
+) -> Tracker {
     let n = chain.dof();
     let mut objective = Objective::new().with(1.0, MinDisplacement::new(vec![1.0; n]).unwrap()).unwrap();
-    for o in arm_obstacles(chain, q0, obstacles) {
+    for o in arm_obstacles(chain, q0, obstacles, penalty) {
         objective.push(1e-4, Box::new(o)).unwrap();
     }
     let (p0, r0) = tip(chain, q0);
