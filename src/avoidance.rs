@@ -417,39 +417,36 @@ impl Term for ObstacleConstraint {
 // against automatic differentiation and finite differences.
 
 use crate::chainrule::{Accumulator, FrameDerivatives};
-use crate::scalar::{Dual64, HyperDual64, Mat3};
-use num_dual::Dual2_64;
+use crate::scalar::Mat3;
+use nalgebra::{Const, U1};
+use num_dual::{Dual2_64, Dual2SVec64, DualSVec64};
 
-/// `(∇h, ∇²h)` (row-major) of `h` at the point coordinates `x`: `N(N+1)/2` hyper-dual evaluations
-/// of the small function `h2` when `hessian`, else `N` dual evaluations of `h1`.
+/// `(∇h, ∇²h)` (row-major) of `h` at the point coordinates `x`, in one vector-dual evaluation: of
+/// `h2` on second-order vector duals (value, gradient and Hessian together) when `hessian`, else of
+/// `h1` on first-order vector duals.
 #[inline]
 fn point_derivatives<const N: usize>(
     x: &[f64; N],
     hessian: bool,
-    h2: impl Fn(&[HyperDual64; N]) -> HyperDual64,
-    h1: impl Fn(&[Dual64; N]) -> Dual64,
+    h2: impl Fn(&[Dual2SVec64<N>; N]) -> Dual2SVec64<N>,
+    h1: impl Fn(&[DualSVec64<N>; N]) -> DualSVec64<N>,
     g: &mut [f64],
     hh: &mut [f64],
 ) {
     if hessian {
+        let xd: [Dual2SVec64<N>; N] = std::array::from_fn(|c| Dual2SVec64::from_re(x[c]).derivative(c));
+        let v = h2(&xd);
+        let (grad, hess) = (v.v1.unwrap_generic(U1, Const::<N>), v.v2.unwrap_generic(Const::<N>, Const::<N>));
         for a in 0..N {
-            for b in a..N {
-                let xd: [HyperDual64; N] = std::array::from_fn(|c| {
-                    HyperDual64::new(x[c], f64::from(u8::from(c == a)), f64::from(u8::from(c == b)), 0.0)
-                });
-                let v = h2(&xd);
-                hh[a * N + b] = v.eps1eps2;
-                hh[b * N + a] = v.eps1eps2;
-                if a == b {
-                    g[a] = v.eps1;
-                }
+            g[a] = grad[a];
+            for b in 0..N {
+                hh[a * N + b] = hess[(a, b)];
             }
         }
     } else {
-        for a in 0..N {
-            let xd: [Dual64; N] = std::array::from_fn(|c| Dual64::new(x[c], f64::from(u8::from(c == a))));
-            g[a] = h1(&xd).eps;
-        }
+        let xd: [DualSVec64<N>; N] = std::array::from_fn(|c| DualSVec64::from_re(x[c]).derivative(c));
+        let grad = h1(&xd).eps.unwrap_generic(Const::<N>, U1);
+        g[..N].copy_from_slice(grad.as_slice());
     }
 }
 
@@ -585,11 +582,11 @@ impl ObstacleConstraint {
                         &x,
                         hessian,
                         |x| {
-                            c::<HyperDual64>(self.shift)
+                            c::<Dual2SVec64<3>>(self.shift)
                                 - self.shape.surface(&self.pose.to_local(x)) * self.s_scale
                         },
                         |x| {
-                            c::<Dual64>(self.shift)
+                            c::<DualSVec64<3>>(self.shift)
                                 - self.shape.surface(&self.pose.to_local(x)) * self.s_scale
                         },
                         &mut g,

@@ -287,6 +287,18 @@ impl Accumulator<'_> {
         let dim = 3 * np;
         debug_assert!(g.len() >= dim);
         let lim = points[..np].iter().map(|&(k, l)| kin.support(k, l)).max().unwrap_or(0);
+        if self.hess.is_empty() {
+            // First order only: `J_Xᵀ g` column by column, without forming `J_X`.
+            for j in 0..lim {
+                let mut s = 0.0;
+                for (p, &(k, l)) in points[..np].iter().enumerate() {
+                    let d = kin.point_dp(k, l, j);
+                    s += d[0] * g[3 * p] + d[1] * g[3 * p + 1] + d[2] * g[3 * p + 2];
+                }
+                self.grad[j] += weight * s;
+            }
+            return;
+        }
         // A = J_X, dim × lim, column-major at [r + dim·j].
         let a = &mut self.scratch[..dim * lim.max(1)];
         for (p, &(k, l)) in points[..np].iter().enumerate() {
@@ -299,9 +311,6 @@ impl Accumulator<'_> {
             let col = &a[dim * j..dim * (j + 1)];
             let s: f64 = col.iter().zip(g).map(|(x, y)| x * y).sum();
             self.grad[j] += weight * s;
-        }
-        if self.hess.is_empty() {
-            return;
         }
         let mut hc = [0.0; 3 * MAX_POINTS];
         for j in 0..lim {
