@@ -242,15 +242,24 @@ pub const MAX_POINTS: usize = 4;
 ///
 /// The Hessian, when requested, is accumulated in its **upper triangle** (`i ≤ j`, column-major
 /// `hess[i + n·j]`); the caller mirrors it. `scratch` holds `3 · MAX_POINTS · n` numbers.
+///
+/// First-order point contributions ([`Accumulator::add_points`] without the Hessian) are gathered
+/// per frame origin, `G_f = Σ weight · c_f g` with `x = (1 − λ) p_k + λ p_{k+1}` giving
+/// `c_k = 1 − λ`, `c_{k+1} = λ`, and reach `grad` as `Σ_f J_{p_f}ᵀ G_f` in
+/// [`crate::objective::Objective::accumulate`]: `O(1)` per constraint instead of `O(n)`.
 #[derive(Debug)]
 pub struct Accumulator<'a> {
     /// `Σ wᵢ φᵢ` so far.
     pub value: f64,
-    /// `Σ wᵢ ∇φᵢ` so far (length n).
+    /// `Σ wᵢ ∇φᵢ` so far (length n), without the gathered point contributions until they are flushed.
     pub grad: &'a mut [f64],
     /// `Σ wᵢ ∇²φᵢ` so far, upper triangle, or empty when only first order is wanted.
     pub hess: &'a mut [f64],
     pub(crate) scratch: &'a mut [f64],
+    /// `G_f` for the frame origins `f = 0 … n` at `[3f ..]`, zero when nothing is pending.
+    pub(crate) frame_grad: &'a mut [f64],
+    /// Whether `frame_grad` holds contributions not yet in `grad`.
+    pub(crate) pending: bool,
 }
 
 impl Accumulator<'_> {
@@ -271,6 +280,27 @@ impl Accumulator<'_> {
         }
     }
 
+    /// Adds the gathered first-order point contributions to `grad` (`Σ_f J_{p_f}ᵀ G_f`) and clears
+    /// them; called once at the end of an objective's accumulation.
+    pub(crate) fn flush_points(&mut self, kin: &FrameDerivatives) {
+        if !self.pending {
+            return;
+        }
+        let n = kin.n;
+        for f in 0..=n {
+            let gf = [self.frame_grad[3 * f], self.frame_grad[3 * f + 1], self.frame_grad[3 * f + 2]];
+            if gf == [0.0; 3] {
+                continue;
+            }
+            for j in 0..kin.support(f, 0.0) {
+                let d = kin.dp(f, j);
+                self.grad[j] += d[0] * gf[0] + d[1] * gf[1] + d[2] * gf[2];
+            }
+            self.frame_grad[3 * f..3 * f + 3].fill(0.0);
+        }
+        self.pending = false;
+    }
+
     /// Adds the chain rule through link points: `X` stacks `P = points.len() ≤ MAX_POINTS` link points
     /// `(k, λ)` (`N = 3P` coordinates), `g = ∂φ/∂X`, `h = ∂²φ/∂X²` (row-major `N × N`, read only when the
     /// Hessian is wanted); adds `weight · J_Xᵀ g` and `weight · (J_Xᵀ h J_X + Σ g_x · ∂²x/∂q²)`.
@@ -288,15 +318,20 @@ impl Accumulator<'_> {
         debug_assert!(g.len() >= dim);
         let lim = points[..np].iter().map(|&(k, l)| kin.support(k, l)).max().unwrap_or(0);
         if self.hess.is_empty() {
-            // First order only: `J_Xᵀ g` column by column, without forming `J_X`.
-            for j in 0..lim {
-                let mut s = 0.0;
-                for (p, &(k, l)) in points[..np].iter().enumerate() {
-                    let d = kin.point_dp(k, l, j);
-                    s += d[0] * g[3 * p] + d[1] * g[3 * p + 1] + d[2] * g[3 * p + 2];
+            // First order only: gathered per frame origin, flushed by `flush_points`.
+            for (p, &(k, l)) in points[..np].iter().enumerate() {
+                let gp = &g[3 * p..3 * p + 3];
+                for (f, cf) in [(k, 1.0 - l), (k + 1, l)] {
+                    if cf != 0.0 {
+                        let s = weight * cf;
+                        let dst = &mut self.frame_grad[3 * f..3 * f + 3];
+                        for (d, v) in dst.iter_mut().zip(gp) {
+                            *d += s * v;
+                        }
+                    }
                 }
-                self.grad[j] += weight * s;
             }
+            self.pending = true;
             return;
         }
         // A = J_X, dim × lim, column-major at [r + dim·j].

@@ -111,6 +111,7 @@ pub struct Extended {
     kin_chain: u64,
     kin_valid: bool,
     acc_scratch: Vec<f64>,
+    acc_frames: Vec<f64>,
     qd: Vec<Dual64>,
     frames_d: Vec<Frame<Dual64>>,
     qh: Vec<HyperDual64>,
@@ -152,6 +153,7 @@ impl Extended {
             kin_chain: 0,
             kin_valid: false,
             acc_scratch: vec![0.0; 3 * MAX_POINTS * n.max(1)],
+            acc_frames: vec![0.0; 3 * (n + 1)],
             qd: vec![Dual64::from(0.0); n],
             frames_d: vec![Frame::default(); n + 1],
             qh: vec![HyperDual64::from(0.0); n],
@@ -271,8 +273,14 @@ impl Extended {
         self.grad.fill(0.0);
         let tc =
             TermContext { q, frames: self.kin.frames(), q_prev: ctx.q_prev, t: ctx.t, chain: &problem.chain };
-        let mut acc =
-            Accumulator { value: 0.0, grad: &mut self.grad, hess: &mut [], scratch: &mut self.acc_scratch };
+        let mut acc = Accumulator {
+            value: 0.0,
+            grad: &mut self.grad,
+            hess: &mut [],
+            scratch: &mut self.acc_scratch,
+            frame_grad: &mut self.acc_frames,
+            pending: false,
+        };
         problem.objective.accumulate(&tc, &self.kin, &mut acc);
         self.phi = acc.value;
         if problem.objective.needs_automatic() {
@@ -440,6 +448,8 @@ impl Extended {
             grad: &mut self.grad,
             hess: &mut self.hess,
             scratch: &mut self.acc_scratch,
+            frame_grad: &mut self.acc_frames,
+            pending: false,
         };
         problem.objective.accumulate(&tc, &self.kin, &mut acc);
         self.phi = acc.value;

@@ -272,6 +272,7 @@ impl Objective {
                 wt.term.derivatives(ctx, kin, wt.weight, acc);
             }
         }
+        acc.flush_points(kin);
     }
 
     /// Forwards [`Term::begin_sample`] to every term.
