@@ -258,7 +258,10 @@ pub struct Accumulator<'a> {
     pub(crate) scratch: &'a mut [f64],
     /// `G_f` for the frame origins `f = 0 … n` at `[3f ..]`, zero when nothing is pending.
     pub(crate) frame_grad: &'a mut [f64],
-    /// Whether `frame_grad` holds contributions not yet in `grad`.
+    /// The frame-origin Hessian blocks `B_ff`, `B_f,f+1` (row-major 3×3 each) at `[18f ..]`, when
+    /// the Hessian is wanted (else empty); zero when nothing is pending.
+    pub(crate) frame_hess: &'a mut [f64],
+    /// Whether `frame_grad` / `frame_hess` hold contributions not yet in `grad` / `hess`.
     pub(crate) pending: bool,
 }
 
@@ -280,23 +283,75 @@ impl Accumulator<'_> {
         }
     }
 
-    /// Adds the gathered first-order point contributions to `grad` (`Σ_f J_{p_f}ᵀ G_f`) and clears
+    /// Adds the gathered point contributions (`Σ_f J_{p_f}ᵀ G_f` to `grad`, and with the Hessian the
+    /// frame blocks and the curvature terms to `hess`, see [`Accumulator::add_points`]) and clears
     /// them; called once at the end of an objective's accumulation.
     pub(crate) fn flush_points(&mut self, kin: &FrameDerivatives) {
         if !self.pending {
             return;
         }
         let n = kin.n;
+        let hessian = !self.hess.is_empty();
         for f in 0..=n {
+            let sup = kin.support(f, 0.0);
             let gf = [self.frame_grad[3 * f], self.frame_grad[3 * f + 1], self.frame_grad[3 * f + 2]];
-            if gf == [0.0; 3] {
+            if gf != [0.0; 3] {
+                for j in 0..sup {
+                    let d = kin.dp(f, j);
+                    self.grad[j] += d[0] * gf[0] + d[1] * gf[1] + d[2] * gf[2];
+                    if hessian {
+                        // Curvature: (G_f × w_i) · J_{f,j}, i ≤ j revolute.
+                        for i in 0..=j {
+                            if kin.revolute[i] {
+                                let c = cross(&gf, &kin.axes[i]);
+                                self.hess[i + n * j] += c[0] * d[0] + c[1] * d[1] + c[2] * d[2];
+                            }
+                        }
+                    }
+                }
+                self.frame_grad[3 * f..3 * f + 3].fill(0.0);
+            }
+            if !hessian {
                 continue;
             }
-            for j in 0..kin.support(f, 0.0) {
-                let d = kin.dp(f, j);
-                self.grad[j] += d[0] * gf[0] + d[1] * gf[1] + d[2] * gf[2];
+            let blocks = &mut self.frame_hess[18 * f..18 * f + 18];
+            let (bff, bnext) = blocks.split_at_mut(9);
+            let u = &mut self.scratch[..3 * n];
+            if bff.iter().any(|&v| v != 0.0) {
+                // J_{f,i}ᵀ B_ff J_{f,j}
+                for j in 0..sup {
+                    let d = kin.dp(f, j);
+                    for a in 0..3 {
+                        u[3 * j + a] = bff[3 * a] * d[0] + bff[3 * a + 1] * d[1] + bff[3 * a + 2] * d[2];
+                    }
+                    for i in 0..=j {
+                        let e = kin.dp(f, i);
+                        self.hess[i + n * j] += e[0] * u[3 * j] + e[1] * u[3 * j + 1] + e[2] * u[3 * j + 2];
+                    }
+                }
+                bff.fill(0.0);
             }
-            self.frame_grad[3 * f..3 * f + 3].fill(0.0);
+            if f < n && bnext.iter().any(|&v| v != 0.0) {
+                // J_{f,i}ᵀ B J_{f+1,j} + J_{f+1,i}ᵀ Bᵀ J_{f,j}, with u_j = B J_{f+1,j}.
+                let sup1 = kin.support(f + 1, 0.0);
+                for j in 0..sup1 {
+                    let d = kin.dp(f + 1, j);
+                    for a in 0..3 {
+                        u[3 * j + a] =
+                            bnext[3 * a] * d[0] + bnext[3 * a + 1] * d[1] + bnext[3 * a + 2] * d[2];
+                    }
+                }
+                for j in 0..sup1 {
+                    let dj = kin.dp(f, j);
+                    for i in 0..=j {
+                        let di = kin.dp(f, i);
+                        let t1 = di[0] * u[3 * j] + di[1] * u[3 * j + 1] + di[2] * u[3 * j + 2];
+                        let t2 = u[3 * i] * dj[0] + u[3 * i + 1] * dj[1] + u[3 * i + 2] * dj[2];
+                        self.hess[i + n * j] += t1 + t2;
+                    }
+                }
+                bnext.fill(0.0);
+            }
         }
         self.pending = false;
     }
@@ -317,8 +372,43 @@ impl Accumulator<'_> {
         let dim = 3 * np;
         debug_assert!(g.len() >= dim);
         let lim = points[..np].iter().map(|&(k, l)| kin.support(k, l)).max().unwrap_or(0);
-        if self.hess.is_empty() {
-            // First order only: gathered per frame origin, flushed by `flush_points`.
+        // The frames the points interpolate: gathered per frame (origin) when they span at most
+        // two adjacent frames (every built-in constraint), else added directly below.
+        let frames_of = |&(k, l): &(usize, f64)| [(k, 1.0 - l), (k + 1, l)];
+        let (mut fmin, mut fmax) = (usize::MAX, 0);
+        for pt in &points[..np] {
+            for (f, cf) in frames_of(pt) {
+                if cf != 0.0 {
+                    fmin = fmin.min(f);
+                    fmax = fmax.max(f);
+                }
+            }
+        }
+        let adjacent = fmax <= fmin + 1;
+        if self.hess.is_empty() || adjacent {
+            // Gathered per frame origin, flushed by `flush_points`.
+            if !self.hess.is_empty() {
+                for (p, pp) in points[..np].iter().enumerate() {
+                    for (p2, pp2) in points[..np].iter().enumerate() {
+                        for (f, cf) in frames_of(pp) {
+                            for (f2, cf2) in frames_of(pp2) {
+                                if cf == 0.0 || cf2 == 0.0 || f2 < f {
+                                    continue;
+                                }
+                                // Block (f, f) or (f, f + 1) of the frame-origin Hessian.
+                                let s = weight * cf * cf2;
+                                let off = 18 * f + if f2 == f { 0 } else { 9 };
+                                for a in 0..3 {
+                                    for b in 0..3 {
+                                        self.frame_hess[off + 3 * a + b] +=
+                                            s * h[(3 * p + a) * dim + 3 * p2 + b];
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
             for (p, &(k, l)) in points[..np].iter().enumerate() {
                 let gp = &g[3 * p..3 * p + 3];
                 for (f, cf) in [(k, 1.0 - l), (k + 1, l)] {
@@ -369,5 +459,74 @@ impl Accumulator<'_> {
                 self.hess[i + n * j] += weight * s;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sums of the contributions of two link points, gathered per frame (one call per point) and
+    /// added directly (one call with both points, on non-adjacent links), agree: value-free
+    /// gradient and upper-triangle Hessian, on the 7-joint arm at a generic configuration.
+    #[test]
+    fn gathered_and_direct_point_contributions_agree() {
+        let chain = crate::robots::arm7();
+        let n = chain.dof();
+        let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.17 * i as f64).collect();
+        let mut kin = FrameDerivatives::new(n);
+        kin.compute(&chain, &q);
+        let points = [(1usize, 0.3), (4usize, 0.8)];
+        let g = [0.4, -1.1, 0.7, 0.2, 0.9, -0.5];
+        // Symmetric 6 × 6 with coupling between the two points.
+        let mut h = [0.0; 36];
+        for a in 0..6 {
+            for b in 0..6 {
+                h[a * 6 + b] = 0.1 * ((a + 1) * (b + 1)) as f64 + if a == b { 1.0 } else { 0.0 };
+            }
+        }
+        let run = |split: bool| {
+            let (mut grad, mut hess) = (vec![0.0; n], vec![0.0; n * n]);
+            let (mut scratch, mut fg, mut fh) =
+                (vec![0.0; 3 * MAX_POINTS * n], vec![0.0; 3 * (n + 1)], vec![0.0; 18 * (n + 1)]);
+            let mut acc = Accumulator {
+                value: 0.0,
+                grad: &mut grad,
+                hess: &mut hess,
+                scratch: &mut scratch,
+                frame_grad: &mut fg,
+                frame_hess: &mut fh,
+                pending: false,
+            };
+            if split {
+                // Block-diagonal part per point (gathered), the cross blocks are not expressible
+                // point by point: only compare the block-diagonal Hessian.
+                for (p, pt) in points.iter().enumerate() {
+                    let hp: Vec<f64> = (0..9).map(|i| h[(3 * p + i / 3) * 6 + 3 * p + i % 3]).collect();
+                    acc.add_points(&kin, &[*pt], &g[3 * p..3 * p + 3], &hp, 2.0);
+                }
+            } else {
+                let mut hd = h;
+                for a in 0..6 {
+                    for b in 0..6 {
+                        if a / 3 != b / 3 {
+                            hd[a * 6 + b] = 0.0;
+                        }
+                    }
+                }
+                acc.add_points(&kin, &points, &g, &hd, 2.0);
+            }
+            acc.flush_points(&kin);
+            (grad, hess)
+        };
+        let (g1, h1) = run(true);
+        let (g2, h2) = run(false);
+        for j in 0..n {
+            approx::assert_abs_diff_eq!(g1[j], g2[j], epsilon = 1e-12);
+            for i in 0..=j {
+                approx::assert_abs_diff_eq!(h1[i + n * j], h2[i + n * j], epsilon = 1e-12);
+            }
+        }
+        assert!(g1.iter().any(|v| v.abs() > 1e-3) && h1.iter().any(|v| v.abs() > 1e-3));
     }
 }

@@ -112,6 +112,7 @@ pub struct Extended {
     kin_valid: bool,
     acc_scratch: Vec<f64>,
     acc_frames: Vec<f64>,
+    acc_frame_hess: Vec<f64>,
     qd: Vec<Dual64>,
     frames_d: Vec<Frame<Dual64>>,
     qh: Vec<HyperDual64>,
@@ -154,6 +155,7 @@ impl Extended {
             kin_valid: false,
             acc_scratch: vec![0.0; 3 * MAX_POINTS * n.max(1)],
             acc_frames: vec![0.0; 3 * (n + 1)],
+            acc_frame_hess: vec![0.0; 18 * (n + 1)],
             qd: vec![Dual64::from(0.0); n],
             frames_d: vec![Frame::default(); n + 1],
             qh: vec![HyperDual64::from(0.0); n],
@@ -279,6 +281,7 @@ impl Extended {
             hess: &mut [],
             scratch: &mut self.acc_scratch,
             frame_grad: &mut self.acc_frames,
+            frame_hess: &mut [],
             pending: false,
         };
         problem.objective.accumulate(&tc, &self.kin, &mut acc);
@@ -449,6 +452,7 @@ impl Extended {
             hess: &mut self.hess,
             scratch: &mut self.acc_scratch,
             frame_grad: &mut self.acc_frames,
+            frame_hess: &mut self.acc_frame_hess,
             pending: false,
         };
         problem.objective.accumulate(&tc, &self.kin, &mut acc);
