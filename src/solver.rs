@@ -227,6 +227,9 @@ pub struct Solver {
     /// Whether the last chord step contracted `‖ε‖₂` by less than [`CHORD_CONTRACTION`]: the next
     /// correction then rebuilds `J_e`.
     lu_stale: bool,
+    /// The solution of the last solve when it converged (`converged`), for [`Solver::root_estimate`].
+    converged_q: Vec<f64>,
+    converged: bool,
     /// The configuration of the last carry of `N₀` (`carried`: there was one).
     q_carry: Vec<f64>,
     carried: bool,
@@ -274,6 +277,8 @@ impl Solver {
             refreshes: 0,
             lu_valid: false,
             lu_stale: false,
+            converged_q: vec![0.0; n],
+            converged: false,
             q_carry: vec![0.0; n],
             carried: false,
         };
@@ -340,6 +345,7 @@ impl Solver {
         q: &mut [f64],
     ) -> Report {
         problem.objective.begin_sample(sample);
+        self.converged = false;
         let st = self.settings;
         let m = problem.task.dim();
         let mut report = Report {
@@ -395,6 +401,8 @@ impl Solver {
             }
             if res < st.eps_lim {
                 report.status = Status::Converged;
+                self.converged_q.copy_from_slice(q);
+                self.converged = true;
                 return report;
             }
             if report.iterations >= st.n_max {
@@ -464,15 +472,16 @@ impl Solver {
     }
 
     /// The Newton estimate of the exact root next to a converged solution `q`:
-    /// `q* ≈ q + J_e⁻¹ ε(q)`, with the kept factor of a recent `J_e` (the last evaluation must be at
-    /// `q`, as it is after [`Solver::solve`] returns [`Status::Converged`]). A solution accepted at
+    /// `q* ≈ q + J_e⁻¹ ε(q)`, with the kept factor of a recent `J_e`; `q` must be the solution the
+    /// last [`Solver::solve`] returned with [`Status::Converged`] (the residual at hand is at that
+    /// point), else this returns `false`. A solution accepted at
     /// `‖ε‖₂` just below ε_lim is off the root by up to `‖J_e⁻¹‖·ε_lim`; this estimate is off by
     /// `O(‖ε‖²)` plus `‖J_e,old⁻¹ − J_e⁻¹‖·‖ε‖`, so extrapolating from it does not amplify the tolerance
     /// noise of the solutions. Writes `out` and returns `false` (leaving `out = q`) when there is no
     /// usable factor. Costs one solve with the factor; allocates nothing.
     pub fn root_estimate(&mut self, q: &[f64], out: &mut [f64]) -> bool {
         out.copy_from_slice(q);
-        if !self.lu_valid || self.ext.residual.len() != q.len() {
+        if !(self.lu_valid && self.converged && self.converged_q == q) {
             return false;
         }
         self.dq.copy_from_slice(&self.ext.residual);

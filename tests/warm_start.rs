@@ -43,6 +43,11 @@ fn root_estimate_is_much_closer_to_the_root() {
             ratios.push(again.initial_residual / r.residual);
         }
         assert!(ratios.len() >= 30, "{jacobian:?}: only {} samples checked", ratios.len());
+        // Only the last converged solution has its residual at hand.
+        let mut other = q.clone();
+        other[0] += 1e-3;
+        assert!(!solver.root_estimate(&other, &mut est), "{jacobian:?}: estimate at a point never solved");
+        assert_eq!(est, other, "{jacobian:?}: a refused estimate leaves out = q");
         ratios.sort_by(f64::total_cmp);
         let (median, worst) = (ratios[ratios.len() / 2], ratios[ratios.len() - 1]);
         assert!(
