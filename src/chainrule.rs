@@ -31,7 +31,8 @@
 //! ∇²_q φ = J_Xᵀ ∇²_X φ J_X + Σ_points  [ (g_x × w_i) · J_x,j ]_{i ≤ j, symmetrised}     (g_x = ∂φ/∂x)
 //! ```
 //!
-//! which [`Accumulator::add_points`] evaluates in `O(n²)` per term; the small derivatives `∇_X φ`,
+//! which [`Accumulator::add_points`] gathers per frame origin and evaluates once per evaluation
+//! (`O(n²)` per frame, whatever the number of terms); the small derivatives `∇_X φ`,
 //! `∇²_X φ` come from automatic differentiation over the few point coordinates. Everything here is
 //! `f64`; the whole set is computed once per evaluation in `O(n²)`.
 
@@ -243,10 +244,13 @@ pub const MAX_POINTS: usize = 4;
 /// The Hessian, when requested, is accumulated in its **upper triangle** (`i ≤ j`, column-major
 /// `hess[i + n·j]`); the caller mirrors it. `scratch` holds `3 · MAX_POINTS · n` numbers.
 ///
-/// First-order point contributions ([`Accumulator::add_points`] without the Hessian) are gathered
-/// per frame origin, `G_f = Σ weight · c_f g` with `x = (1 − λ) p_k + λ p_{k+1}` giving
-/// `c_k = 1 − λ`, `c_{k+1} = λ`, and reach `grad` as `Σ_f J_{p_f}ᵀ G_f` in
-/// [`crate::objective::Objective::accumulate`]: `O(1)` per constraint instead of `O(n)`.
+/// Point contributions ([`Accumulator::add_points`]) are gathered per frame origin: a point
+/// `x = (1 − λ) p_k + λ p_{k+1}` has weights `c_k = 1 − λ`, `c_{k+1} = λ`, so
+/// `G_f = Σ weight · c_f g` and, with the Hessian, the 3 × 3 blocks `B_ff`, `B_f,f+1` of
+/// `Σ weight · c_f c_f' h` over the frame origins. They reach `grad` as `Σ_f J_{p_f}ᵀ G_f` and `hess`
+/// as `Σ J_{p_f}ᵀ B_ff' J_{p_f'} + Σ_f [(G_f × w_i) · J_{p_f,j}]` in
+/// [`crate::objective::Objective::accumulate`]: `O(1)` per constraint instead of `O(n)` / `O(n²)`.
+/// Calls whose points span non-adjacent frames are added directly.
 #[derive(Debug)]
 pub struct Accumulator<'a> {
     /// `Σ wᵢ φᵢ` so far.
