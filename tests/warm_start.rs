@@ -88,3 +88,34 @@ fn quadratic_warm_start_lands_within_tolerance_at_most_samples() {
         assert!(median <= 0.1 * eps, "{name}/fast: median first-iterate residual {median:e}");
     }
 }
+
+/// The three warm starts in order of accuracy: on s61_euclid_limited and s63_cyclic_free the median
+/// first-iterate residual falls by at least 10× from the previous solution (`O(Δt)`, ~9e-4) to the
+/// linear extrapolation (`O(Δt²)`, ~2e-6) and again to the quadratic one (`O(Δt³)`, ~1e-8).
+#[test]
+fn each_extrapolation_order_lowers_the_first_residual_tenfold() {
+    use elude::solver::WarmStart;
+    use elude::tracker::Tracker;
+    for name in ["s61_euclid_limited", "s63_cyclic_free"] {
+        let medians: Vec<f64> = [WarmStart::Previous, WarmStart::Linear, WarmStart::Quadratic]
+            .into_iter()
+            .map(|warm_start| {
+                let b = suite::builtin(name).unwrap().resolve(None).unwrap().build().unwrap();
+                let settings = Settings { warm_start, ..b.settings };
+                let mut t = Tracker::new(b.problem, settings, b.path, b.dt, &b.q0, b.rotation).unwrap();
+                let mut r = Vec::new();
+                while let Some(s) = t.step() {
+                    let rep = s.report.unwrap();
+                    assert_eq!(rep.status, Status::Converged, "{name} {warm_start:?} at t = {}", s.t);
+                    r.push(rep.initial_residual);
+                }
+                r.sort_by(f64::total_cmp);
+                r[r.len() / 2]
+            })
+            .collect();
+        assert!(
+            medians[1] < 0.1 * medians[0] && medians[2] < 0.1 * medians[1],
+            "{name}: median first residuals (previous, linear, quadratic) {medians:?}"
+        );
+    }
+}
