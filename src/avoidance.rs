@@ -380,19 +380,16 @@ impl Term for ObstacleConstraint {
     }
 
     fn check(&self, ctx: &TermContext<'_, f64>) -> ConstraintCheck {
-        let mut out = ConstraintCheck::default();
+        let mut out = ConstraintCheck { h_max: None, violated: 0 };
         let p = self.penalty;
-        self.for_each_h(ctx, |_, h| out.record(h, p.violated(h)));
+        self.for_each_h(ctx, |_, h| {
+            out.h_max = Some(out.h_max.map_or(h, |m: f64| m.max(h)));
+            out.violated += usize::from(p.violated(h));
+        });
         out
     }
 
     fn has_derivatives(&self) -> bool {
-        true
-    }
-
-    /// Every `h` the fast path computes is recorded (the same formulas as [`Term::check`]; for the
-    /// Euclidean kind the closest-point arithmetic differs by rounding).
-    fn reports_check(&self) -> bool {
         true
     }
 
@@ -579,7 +576,6 @@ impl ObstacleConstraint {
                 for &(k, l) in points {
                     let x = link_point(frames, k, l);
                     let h = self.shift - self.shape.surface(&self.pose.to_local(&x)) * self.s_scale;
-                    acc.record_constraint(h, pen.violated(h));
                     acc.value += weight * pen.apply(h);
                     let Some(p) = penalty_at(h) else { continue };
                     point_derivatives::<3>(
@@ -606,7 +602,6 @@ impl ObstacleConstraint {
                     let (a, b) = (frames[k].p, frames[k + 1].p);
                     let (lambda, s) = q.closest_on_segment(&a, &b);
                     let h = self.shift - s * self.s_scale;
-                    acc.record_constraint(h, pen.violated(h));
                     let p = pen.apply(Dual2_64::new(h, 1.0, 0.0));
                     acc.value += weight * p.re;
                     if p.v1 == 0.0 && p.v2 == 0.0 {
@@ -633,7 +628,6 @@ impl ObstacleConstraint {
                     let w = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
                     let dv: [f64; 3] = std::array::from_fn(|j| a[j] + lambda * w[j] - n0[j]);
                     let h = self.dp2[i] - (dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]);
-                    acc.record_constraint(h, pen.violated(h));
                     let p = pen.apply(Dual2_64::new(h, 1.0, 0.0));
                     acc.value += weight * p.re;
                     if p.v1 == 0.0 && p.v2 == 0.0 {

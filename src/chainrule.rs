@@ -38,7 +38,6 @@
 
 use crate::chain::Chain;
 use crate::kinematics::{Frame, forward_with_trig};
-use crate::objective::ConstraintCheck;
 use crate::scalar::{Dual64, HyperDual64, Mat3, Vec3, cross};
 
 /// The frames at `q` and their exact partial derivatives (see the module docs).
@@ -268,18 +267,9 @@ pub struct Accumulator<'a> {
     pub(crate) frame_hess: &'a mut [f64],
     /// Whether `frame_grad` / `frame_hess` hold contributions not yet in `grad` / `hess`.
     pub(crate) pending: bool,
-    /// The constraint values recorded by the terms ([`Accumulator::record_constraint`]).
-    pub(crate) check: ConstraintCheck,
 }
 
 impl Accumulator<'_> {
-    /// Records a constraint value `h` of the configuration being evaluated (see
-    /// [`crate::objective::Term::reports_check`]).
-    #[inline]
-    pub fn record_constraint(&mut self, h: f64, violated: bool) {
-        self.check.record(h, violated);
-    }
-
     /// Whether the Hessian is wanted.
     #[inline]
     pub fn wants_hessian(&self) -> bool {
@@ -511,7 +501,6 @@ mod tests {
                 frame_grad: &mut fg,
                 frame_hess: &mut fh,
                 pending: false,
-                check: ConstraintCheck::default(),
             };
             if split {
                 // Block-diagonal part per point (gathered), the cross blocks are not expressible

@@ -41,7 +41,7 @@ use crate::kinematics::{Frame, forward};
 use crate::nullspace::{
     Gram, MAX_TASK, RankDeficient, carry_with, project_with, reduced_gradient, reduced_gradient_with,
 };
-use crate::objective::{ConstraintCheck, EvalScalar, Objective, TermContext};
+use crate::objective::{EvalScalar, Objective, TermContext};
 use crate::scalar::{Dual64, HyperDual64, Mat3};
 use crate::task::{Target, Task, orientation_error};
 
@@ -110,10 +110,6 @@ pub struct Extended {
     kin_q: Vec<f64>,
     kin_chain: u64,
     kin_valid: bool,
-    /// The constraint values the fast-path terms recorded at the last chain-rule evaluation
-    /// (`check_valid`: they are the whole [`Objective::check`] there).
-    check: ConstraintCheck,
-    check_valid: bool,
     acc_scratch: Vec<f64>,
     acc_frames: Vec<f64>,
     acc_frame_hess: Vec<f64>,
@@ -157,8 +153,6 @@ impl Extended {
             kin_q: vec![0.0; n],
             kin_chain: 0,
             kin_valid: false,
-            check: ConstraintCheck::default(),
-            check_valid: false,
             acc_scratch: vec![0.0; 3 * MAX_POINTS * n.max(1)],
             acc_frames: vec![0.0; 3 * (n + 1)],
             acc_frame_hess: vec![0.0; 18 * (n + 1)],
@@ -200,13 +194,6 @@ impl Extended {
     /// else `None`.
     pub fn frames_at(&self, chain: &Chain, q: &[f64]) -> Option<&[Frame<f64>]> {
         self.kin_cached(chain, q).then(|| self.kin.frames())
-    }
-
-    /// The objective's constraint check at the last evaluation when it was a chain-rule evaluation on
-    /// `chain` at exactly `q` and the terms recorded all of it
-    /// ([`Objective::check_from_derivatives`]), else `None` (then call [`Objective::check`]).
-    pub fn check_at(&self, chain: &Chain, q: &[f64]) -> Option<ConstraintCheck> {
-        (self.check_valid && self.kin_cached(chain, q)).then_some(self.check)
     }
 
     fn kin_cached(&self, chain: &Chain, q: &[f64]) -> bool {
@@ -296,12 +283,9 @@ impl Extended {
             frame_grad: &mut self.acc_frames,
             frame_hess: &mut [],
             pending: false,
-            check: ConstraintCheck::default(),
         };
         problem.objective.accumulate(&tc, &self.kin, &mut acc);
         self.phi = acc.value;
-        self.check = acc.check;
-        self.check_valid = problem.objective.check_from_derivatives();
         if problem.objective.needs_automatic() {
             for j in 0..n {
                 for (i, qi) in self.qd.iter_mut().enumerate() {
@@ -330,7 +314,6 @@ impl Extended {
     /// the objective): the reference.
     pub fn first_order_ad(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
         self.gram_state = None;
-        self.check_valid = false;
         let (n, m) = (self.n, self.m);
         let mut eps = [Dual64::from(0.0); 6];
         for i in 0..n {
@@ -471,12 +454,9 @@ impl Extended {
             frame_grad: &mut self.acc_frames,
             frame_hess: &mut self.acc_frame_hess,
             pending: false,
-            check: ConstraintCheck::default(),
         };
         problem.objective.accumulate(&tc, &self.kin, &mut acc);
         self.phi = acc.value;
-        self.check = acc.check;
-        self.check_valid = problem.objective.check_from_derivatives();
         if problem.objective.needs_automatic() {
             for i in 0..n {
                 for k in i..n {
@@ -524,7 +504,6 @@ impl Extended {
         q: &[f64],
     ) -> Result<(), RankDeficient> {
         self.gram_state = None;
-        self.check_valid = false;
         let (n, m) = (self.n, self.m);
         let mut eps = [HyperDual64::from(0.0); 6];
         for i in 0..n {

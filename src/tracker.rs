@@ -307,17 +307,13 @@ impl Tracker {
             None => forward(&self.problem.chain, &self.q, &mut self.frames),
         }
         let error = self.problem.task.error(&target, &self.frames[n]);
-        // The solver's last evaluation usually recorded the whole check at the returned q.
-        let check = match self.solver.extended().check_at(&self.problem.chain, &self.q) {
-            Some(c) => c,
-            None => self.problem.objective.check(&TermContext {
-                q: &self.q,
-                frames: &self.frames,
-                q_prev: &self.q_prev,
-                t,
-                chain: &self.problem.chain,
-            }),
-        };
+        let check = self.problem.objective.check(&TermContext {
+            q: &self.q,
+            frames: &self.frames,
+            q_prev: &self.q_prev,
+            t,
+            chain: &self.problem.chain,
+        });
         let observation = match self.monitor.as_mut() {
             Some(m) => m.observe(t, &self.q, &self.frames),
             None => Observation::default(),

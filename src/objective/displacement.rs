@@ -44,11 +44,6 @@ impl Term for MinDisplacement {
         true
     }
 
-    /// Not a constraint: nothing to record.
-    fn reports_check(&self) -> bool {
-        true
-    }
-
     /// Closed form: see the module docs.
     fn derivatives(
         &self,

@@ -71,24 +71,6 @@ pub struct ConstraintCheck {
     pub violated: usize,
 }
 
-impl ConstraintCheck {
-    /// Adds one constraint value `h`, violated or not.
-    #[inline]
-    pub fn record(&mut self, h: f64, violated: bool) {
-        self.h_max = Some(self.h_max.map_or(h, |m| m.max(h)));
-        self.violated += usize::from(violated);
-    }
-
-    /// Both checks together.
-    pub fn merge(&mut self, other: ConstraintCheck) {
-        self.violated += other.violated;
-        self.h_max = match (self.h_max, other.h_max) {
-            (Some(a), Some(b)) => Some(a.max(b)),
-            (a, b) => a.or(b),
-        };
-    }
-}
-
 /// A user-writable objective term, generic over the scalar.
 pub trait Term: Send + Sync + std::fmt::Debug {
     /// A short name for reports.
@@ -108,15 +90,6 @@ pub trait Term: Send + Sync + std::fmt::Debug {
     /// Whether [`Term::derivatives`] is implemented (default: no; the term is then differentiated
     /// automatically through [`Term::value`]).
     fn has_derivatives(&self) -> bool {
-        false
-    }
-
-    /// Whether [`Term::derivatives`] records, through [`Accumulator::record_constraint`], every
-    /// constraint value [`Term::check`] would report at the same configuration (true also for a
-    /// term with no constraints and the default `check`). The tracker then takes the check of a
-    /// solution from the solver's last evaluation instead of evaluating the constraints again.
-    /// Default: no.
-    fn reports_check(&self) -> bool {
         false
     }
 
@@ -150,8 +123,6 @@ pub trait DynTerm: Send + Sync + std::fmt::Debug {
     fn check(&self, ctx: &TermContext<'_, f64>) -> ConstraintCheck;
     /// See [`Term::has_derivatives`].
     fn has_derivatives(&self) -> bool;
-    /// See [`Term::reports_check`].
-    fn reports_check(&self) -> bool;
     /// See [`Term::derivatives`].
     fn derivatives(
         &self,
@@ -183,9 +154,6 @@ impl<X: Term> DynTerm for X {
     }
     fn has_derivatives(&self) -> bool {
         Term::has_derivatives(self)
-    }
-    fn reports_check(&self) -> bool {
-        Term::reports_check(self)
     }
     fn derivatives(
         &self,
@@ -318,16 +286,14 @@ impl Objective {
     pub fn check(&self, ctx: &TermContext<'_, f64>) -> ConstraintCheck {
         let mut out = ConstraintCheck::default();
         for wt in &self.terms {
-            out.merge(wt.term.check(ctx));
+            let c = wt.term.check(ctx);
+            out.violated += c.violated;
+            out.h_max = match (out.h_max, c.h_max) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                (a, b) => a.or(b),
+            };
         }
         out
-    }
-
-    /// Whether [`Objective::accumulate`] records the whole [`Objective::check`]: every term has a
-    /// nonzero weight (zero-weight terms are not differentiated but still checked), a fast path, and
-    /// [`Term::reports_check`].
-    pub fn check_from_derivatives(&self) -> bool {
-        self.terms.iter().all(|wt| wt.weight != 0.0 && wt.term.has_derivatives() && wt.term.reports_check())
     }
 }
 

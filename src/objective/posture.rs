@@ -39,11 +39,6 @@ impl Term for Posture {
         true
     }
 
-    /// Not a constraint: nothing to record.
-    fn reports_check(&self) -> bool {
-        true
-    }
-
     /// Closed form: see the module docs.
     fn derivatives(
         &self,
