@@ -109,18 +109,27 @@ impl LuSolver {
         Some(umin / umax)
     }
 
+    /// Overwrites the columns of `rhs` (column-major, `n` rows, at most `n` columns) with `a⁻¹ rhs`
+    /// using the kept factor; returns the buffer (moved out and back to keep the borrows apart).
+    fn solve_columns(&mut self, mut rhs: Vec<f64>) -> Vec<f64> {
+        let n = self.n;
+        let cols = rhs.len() / n;
+        let m = MatMut::from_column_major_slice_mut(&mut rhs, n, cols);
+        let lu = faer::MatRef::from_column_major_slice(&self.lu, n, n);
+        let perm = faer::perm::PermRef::new_checked(&self.perm, &self.perm_inv, n);
+        solve::solve_in_place(lu, lu, perm, m, Par::Seq, MemStack::new(&mut self.mem));
+        rhs
+    }
+
     /// Solves with the kept factor of the last successful [`Self::factor`], in place. `false` (and `b`
     /// untouched) when there is no factor or the result is not finite.
     pub fn solve_factored(&mut self, b: &mut [f64]) -> bool {
         if !self.factored {
             return false;
         }
-        let n = self.n;
         self.rhs.copy_from_slice(b);
-        let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, n, 1);
-        let lu = faer::MatRef::from_column_major_slice(&self.lu, n, n);
-        let perm = faer::perm::PermRef::new_checked(&self.perm, &self.perm_inv, n);
-        solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, MemStack::new(&mut self.mem));
+        let rhs = std::mem::take(&mut self.rhs);
+        self.rhs = self.solve_columns(rhs);
         if self.rhs.iter().any(|v| !v.is_finite()) {
             return false;
         }
@@ -139,14 +148,12 @@ impl LuSolver {
             return false;
         }
         if !self.inverse_ready {
-            self.inverse.fill(0.0);
+            let mut eye = std::mem::take(&mut self.inverse);
+            eye.fill(0.0);
             for c in 0..n {
-                self.inverse[c * n + c] = 1.0;
+                eye[c * n + c] = 1.0;
             }
-            let rhs = MatMut::from_column_major_slice_mut(&mut self.inverse, n, n);
-            let lu = faer::MatRef::from_column_major_slice(&self.lu, n, n);
-            let perm = faer::perm::PermRef::new_checked(&self.perm, &self.perm_inv, n);
-            solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, MemStack::new(&mut self.mem));
+            self.inverse = self.solve_columns(eye);
             if self.inverse.iter().any(|v| !v.is_finite()) {
                 return false;
             }
