@@ -129,6 +129,9 @@ pub struct ObstacleConstraint {
     base_quadric: Option<Quadric>,
     /// Euclidean: `d_p,k² = (r_b,k + r₀ + d_s)²` per listed link; `r₀`.
     dp2: Vec<f64>,
+    /// The index of this constraint's obstacle among the poses measured at run time
+    /// ([`SampleInfo::obstacles`]), if any.
+    obstacle: Option<usize>,
 }
 
 impl ObstacleConstraint {
@@ -252,6 +255,7 @@ impl ObstacleConstraint {
             quadric,
             base_quadric: None,
             dp2,
+            obstacle: None,
         };
         s.set_time(0.0);
         Ok(s)
@@ -293,8 +297,35 @@ impl ObstacleConstraint {
 
     /// Moves the obstacle to its pose at time `t` [s].
     pub fn set_time(&mut self, t: f64) {
-        self.pose = self.motion.pose(t);
+        self.set_pose(self.motion.pose(t));
+    }
+
+    /// Places the obstacle at `pose`.
+    pub fn set_pose(&mut self, pose: Pose) {
+        self.pose = pose;
         self.base_quadric = self.quadric.map(|q| q.transformed(&self.pose.rotation, &self.pose.translation));
+    }
+
+    /// Takes this constraint's obstacle pose from entry `index` of the poses measured at run time
+    /// ([`SampleInfo::obstacles`], set through [`crate::control::Controller::set_obstacle_pose`])
+    /// whenever they are given; without them it follows its motion.
+    pub fn for_obstacle(mut self, index: usize) -> Self {
+        self.obstacle = Some(index);
+        self
+    }
+
+    /// The obstacle index given by [`ObstacleConstraint::for_obstacle`].
+    pub fn obstacle(&self) -> Option<usize> {
+        self.obstacle
+    }
+
+    /// Moves the obstacle for a sample: to its measured pose when the sample carries one for it,
+    /// else to its motion's pose at the sample time.
+    pub fn begin(&mut self, sample: &SampleInfo<'_>) {
+        match self.obstacle.and_then(|i| sample.obstacles.get(i)) {
+            Some(p) => self.set_pose(*p),
+            None => self.set_time(sample.t),
+        }
     }
 
     /// Whether every constraint holds (`h ≤ 0`) at `frames`.
@@ -376,7 +407,7 @@ impl Term for ObstacleConstraint {
     }
 
     fn begin_sample(&mut self, sample: &SampleInfo<'_>) {
-        self.set_time(sample.t);
+        self.begin(sample);
     }
 
     fn check(&self, ctx: &TermContext<'_, f64>) -> ConstraintCheck {

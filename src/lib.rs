@@ -5,6 +5,7 @@ pub mod accuracy;
 pub mod avoidance;
 pub mod chain;
 pub mod chainrule;
+pub mod control;
 pub mod error;
 pub mod extended;
 pub mod figures;
@@ -25,6 +26,7 @@ pub mod tracker;
 pub mod urdf;
 
 pub use chain::Chain;
+pub use control::{Controller, ControllerSettings, LimitSettings};
 pub use error::{Error, Result};
 pub mod clearance;
 pub mod dynamics;

@@ -134,7 +134,8 @@ fn run_suite(out: &Path, only: &[String]) -> Result<()> {
     print_table(&rows);
     println!(
         "\nclear_min: smallest exact clearance [m] (negative: collision); gap_max: largest shortfall [m] of the\n\
-         exact clearance below what the satisfied constraints promise (positive: the pseudo-distance over-promised)"
+         exact clearance below what the satisfied constraints promise (positive: the pseudo-distance over-promised);\n\
+         qd/v_max: largest joint speed over its velocity limit (! above 1); limited: samples where a joint limit acted"
     );
     println!("outputs under {}/<scenario>/<variant>/", out.display());
     Ok(())
@@ -185,6 +186,33 @@ fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<Run
     for f in &output.figures {
         fs::write(dir.join(&f.file), &f.svg)?;
     }
+    let s = &output.summary;
+    if s.qdot_ratio_max > 1.0 || s.position_limit_violations > 0 {
+        eprintln!(
+            "warning: {}: the commands broke the joint limits{}: velocity up to {:.2}× its limit, {} samples outside a position range",
+            scenario.label(),
+            if s.limits_enforced { "" } else { " (limits not enforced)" },
+            s.qdot_ratio_max,
+            s.position_limit_violations
+        );
+    }
+    if s.ee_error_initial > 1e-6 {
+        eprintln!(
+            "warning: {}: the path starts {:.4} m from the tip at q0; the arm approaches it{}",
+            scenario.label(),
+            s.ee_error_initial,
+            if s.limits_enforced { " within its limits" } else { " in one sample, unlimited" }
+        );
+    }
+    let lagging = s.statuses.get("lagging").copied().unwrap_or(0);
+    let unreachable = s.statuses.get("unreachable").copied().unwrap_or(0);
+    if lagging + unreachable > 0 {
+        eprintln!(
+            "warning: {}: the tip lagged behind the path at {lagging} samples and the target was out of reach at {unreachable} (largest error while limited {:.3e} m)",
+            scenario.label(),
+            s.task_lag_max
+        );
+    }
     if let Some(c) = output.summary.clearance_initial {
         if c < 0.0 {
             eprintln!(
@@ -202,7 +230,7 @@ fn opt(v: Option<f64>, prec: usize) -> String {
 
 fn print_table(rows: &[Summary]) {
     println!(
-        "{:<32} {:<15} {:>7} {:>6} {:>7} {:>6} {:>11} {:>10} {:>10} {:>9} {:>11}",
+        "{:<32} {:<15} {:>7} {:>6} {:>7} {:>6} {:>11} {:>10} {:>10} {:>9} {:>11} {:>8} {:>7}",
         "scenario",
         "variant",
         "samples",
@@ -213,11 +241,13 @@ fn print_table(rows: &[Summary]) {
         "clear_min",
         "gap_max",
         "us/sample",
-        "repeat_rad"
+        "repeat_rad",
+        "qd/v_max",
+        "limited"
     );
     for s in rows {
         println!(
-            "{:<32} {:<15} {:>7} {:>6} {:>7.3} {:>6} {:>11.3e} {:>10} {:>10} {:>9.2} {:>11}",
+            "{:<32} {:<15} {:>7} {:>6} {:>7.3} {:>6} {:>11.3e} {:>10} {:>10} {:>9.2} {:>11} {:>8} {:>7}",
             s.scenario,
             s.variant,
             s.samples,
@@ -229,6 +259,8 @@ fn print_table(rows: &[Summary]) {
             opt(s.promise_gap_max, 4),
             s.time_per_sample_median_us,
             s.repeatability_rad.map_or("-".into(), |r| format!("{r:.2e}")),
+            format!("{:.2}{}", s.qdot_ratio_max, if s.qdot_ratio_max > 1.0 { "!" } else { "" }),
+            s.limited_samples.any,
         );
     }
 }

@@ -51,6 +51,38 @@ pub struct Summary {
     pub violated_samples: usize,
     /// Newton iterations that fell back to the inversion-free step.
     pub fallbacks: usize,
+    /// Position error of the tip at the start, k = 0, against the path's first point [m].
+    pub ee_error_initial: f64,
+    /// `max_k max_i |q̇_k,i| / v_max,i` over the joints with a velocity limit (`q̇_k = (q_k −
+    /// q_{k−1}) / dt`): ≤ 1 when the limits were kept.
+    pub qdot_ratio_max: f64,
+    /// Samples with some joint outside its position range (0 when the limits are enforced).
+    pub position_limit_violations: usize,
+    /// Whether the controller enforced the limits.
+    pub limits_enforced: bool,
+    /// How many samples each limit acted on (held a joint, or scaled the task).
+    pub limited_samples: LimitedCounts,
+    /// Largest tip position error over the samples where a limit acted [m] (0 when none did).
+    pub task_lag_max: f64,
+    /// 99th percentile of the wall time per sample [µs].
+    pub time_per_sample_p99_us: f64,
+    /// Largest wall time of a sample [µs].
+    pub time_per_sample_max_us: f64,
+}
+
+/// Samples on which limits acted, per kind.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Default)]
+pub struct LimitedCounts {
+    /// Any limit.
+    pub any: usize,
+    /// A position range held a joint.
+    pub position: usize,
+    /// A velocity bound held a joint.
+    pub velocity: usize,
+    /// An acceleration bound held a joint.
+    pub acceleration: usize,
+    /// The task step was scaled (the tip lagged).
+    pub scaled: usize,
 }
 
 impl Summary {
@@ -72,6 +104,36 @@ impl Summary {
         let mut times: Vec<f64> = solved.iter().map(|s| s.micros).collect();
         times.sort_by(f64::total_cmp);
         let median = if times.is_empty() { 0.0 } else { times[times.len() / 2] };
+        let p99 =
+            if times.is_empty() { 0.0 } else { times[((times.len() - 1) as f64 * 0.99).round() as usize] };
+        let n = traj.n;
+        let b = &traj.bounds;
+        let mut qdot_ratio_max = 0.0f64;
+        let mut position_limit_violations = 0;
+        for k in 0..traj.samples.len() {
+            let q = traj.q(k);
+            if q.iter().enumerate().any(|(i, v)| *v < b.lower[i] || *v > b.upper[i]) {
+                position_limit_violations += 1;
+            }
+            for i in 0..n {
+                if b.velocity[i].is_finite() {
+                    qdot_ratio_max = qdot_ratio_max.max(traj.qd(k, i).abs() / b.velocity[i]);
+                }
+            }
+        }
+        let mut limited_samples = LimitedCounts::default();
+        let mut task_lag_max = 0.0f64;
+        for s in solved {
+            let l = s.limited;
+            limited_samples.any += l.any() as usize;
+            limited_samples.position += l.position as usize;
+            limited_samples.velocity += l.velocity as usize;
+            limited_samples.acceleration += l.acceleration as usize;
+            limited_samples.scaled += l.scaled as usize;
+            if l.any() {
+                task_lag_max = task_lag_max.max(s.error.position);
+            }
+        }
         let repeatability_rad = traj.lap.and_then(|lap| {
             let k_end = traj.solved();
             (lap > 0 && k_end >= 2 * lap).then(|| {
@@ -114,6 +176,14 @@ impl Summary {
             .map(|g| -g),
             violated_samples: solved.iter().filter(|s| s.violated > 0).count(),
             fallbacks: reports.iter().map(|r| r.fallbacks).sum(),
+            ee_error_initial: traj.samples.first().map_or(0.0, |s| s.error.position),
+            qdot_ratio_max,
+            position_limit_violations,
+            limits_enforced: b.enforce,
+            limited_samples,
+            task_lag_max,
+            time_per_sample_p99_us: p99,
+            time_per_sample_max_us: times.last().copied().unwrap_or(0.0),
         }
     }
 
@@ -124,21 +194,35 @@ impl Summary {
 }
 
 /// Writes `trajectory.csv`: header
-/// `k,t,q1..qn,xd1..xdm,x1..xm,iterations,initial_residual,residual,status,clearance` (`initial_residual`:
-/// `‖ε‖₂` at the warm start). Sample 0 has status `start`, iterations 0 and empty residuals; missing
-/// clearances are empty.
+/// `k,t,q1..qn,qd1..qdn,xd…,x…,iterations,initial_residual,residual,status,limited,faults,clearance`.
+/// `qd` are the joint velocities `(q_k − q_{k−1})/dt`; the coordinate columns are `xd_x,xd_y[,xd_z]`
+/// and `x_x,…` for positions, followed for pose tasks by the rotation vector `xd_rx,xd_ry,xd_rz`
+/// (`x_rx…`) [rad], made continuous along the run (see [`crate::task::continuous_rotation_vector`]);
+/// `initial_residual`: `‖ε‖₂` at the warm start; `limited`: the limits that acted, joined by `+`
+/// (`position`, `velocity`, `acceleration`, `scaled`; empty when none); `faults`: input faults
+/// (`target_refused`, `obstacle_stale`, `collision`). Sample 0 has status `start`, iterations 0 and
+/// empty residuals; missing clearances are empty.
 pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()> {
     let (n, m) = (traj.n, traj.m);
     let mut header = vec!["k".to_string(), "t".to_string()];
     header.extend((1..=n).map(|i| format!("q{i}")));
-    header.extend((1..=m).map(|i| format!("xd{i}")));
-    header.extend((1..=m).map(|i| format!("x{i}")));
-    header.extend(["iterations", "initial_residual", "residual", "status", "clearance"].map(String::from));
+    header.extend((1..=n).map(|i| format!("qd{i}")));
+    let names = ["x", "y", "z", "rx", "ry", "rz"];
+    let coords: &[&str] = if m == 2 { &names[..2] } else { &names[..m] };
+    header.extend(coords.iter().map(|c| format!("xd_{c}")));
+    header.extend(coords.iter().map(|c| format!("x_{c}")));
+    header.extend(
+        ["iterations", "initial_residual", "residual", "status", "limited", "faults", "clearance"]
+            .map(String::from),
+    );
     writeln!(out, "{}", header.join(","))?;
     for (k, s) in traj.samples.iter().enumerate() {
         write!(out, "{},{}", s.k, s.t)?;
         for v in traj.q(k) {
             write!(out, ",{v}")?;
+        }
+        for i in 0..n {
+            write!(out, ",{}", traj.qd(k, i))?;
         }
         for v in &traj.xd[k * m..(k + 1) * m] {
             write!(out, ",{v}")?;
@@ -152,6 +236,7 @@ pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()>
             }
             None => write!(out, ",0,,,start")?,
         }
+        write!(out, ",{},{}", s.limited.label(), s.faults.label())?;
         match s.observation.clearance {
             Some(c) => writeln!(out, ",{c}")?,
             None => writeln!(out, ",")?,

@@ -22,6 +22,11 @@
 //! warm_start = "previous"          # previous | linear | quadratic (extrapolated first iterate)
 //! [[objective]]
 //! kind = "min_displacement"        # min_displacement | posture | joint_limits | …
+//! [limits]                         # hard joint limits (crate::control::limits)
+//! enforce = true                   # false: the paper's unlimited method (limits only measured)
+//! velocity_scale = 1.0             # factor on the URDF velocity limits
+//! # velocity = [...]               # per-joint velocity limits [rad/s] replacing the URDF's
+//! # acceleration = [...]           # per-joint acceleration limits [rad/s²] (default: none)
 //! [variants.inversion_free]
 //! solver = { rule = "inversion_free" }
 //! ```
@@ -186,6 +191,9 @@ pub struct Spec {
     /// Obstacles, each with its constraints.
     #[serde(default)]
     pub obstacles: Vec<crate::scene::ObstacleSpec>,
+    /// Joint limits (default: the URDF's position and velocity limits, enforced).
+    #[serde(default)]
+    pub limits: crate::control::LimitSettings,
     /// Figure options.
     #[serde(default)]
     pub figures: FigureSpec,
@@ -391,6 +399,8 @@ pub struct Built {
     pub rotation: Option<Mat3<f64>>,
     /// The obstacles of the scene (for the monitor and the figures).
     pub scene: crate::scene::Scene,
+    /// Joint limits.
+    pub limits: crate::control::LimitSettings,
 }
 
 impl Scenario {
@@ -527,6 +537,7 @@ impl Scenario {
         if !(s.dt > 0.0 && s.dt.is_finite()) {
             return Err(self.err(format!("dt = {}: expected a finite sample period > 0 [s]", s.dt)));
         }
+        crate::control::Bounds::new(&chain, &s.limits).map_err(|e| self.err(e.to_string()))?;
         let problem = Problem { chain, task: s.task.kind, objective };
         problem.validate()?;
         Ok(Built {
@@ -537,6 +548,7 @@ impl Scenario {
             q0: s.q0.clone(),
             rotation: s.task.rpy.map(rpy_matrix),
             scene,
+            limits: s.limits.clone(),
         })
     }
 }

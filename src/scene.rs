@@ -12,13 +12,13 @@ use serde::Deserialize;
 use crate::avoidance::{ConstraintKind, MarginMode, ObstacleConstraint};
 use crate::chain::Chain;
 use crate::clearance::{Capsule, ExactShape, Placement, TrueShape};
+use crate::control::{Monitor, Observation};
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
 use crate::objective::DynTerm;
 use crate::obstacle::motion::{Motion, MotionSpec, Pose, PoseParams, Static};
 use crate::obstacle::superquadric::Superquadric;
 use crate::penalty::Penalty;
-use crate::tracker::{Monitor, Observation};
 
 /// An obstacle as a scenario file states it.
 #[derive(Debug, Clone, Deserialize)]
@@ -243,7 +243,8 @@ impl Scene {
                     &radii,
                     exact.as_ref(),
                 )
-                .map_err(|e| e.within(at(&format!("constraints[{j}]"))))?;
+                .map_err(|e| e.within(at(&format!("constraints[{j}]"))))?
+                .for_obstacle(i);
                 constraints.push((c.weight, term));
             }
             obstacles.push(SceneObstacle { name, shape: s.shape, exact, motion, constraints });
@@ -281,10 +282,11 @@ impl Scene {
     /// constraints, if any obstacle has a true shape.
     pub fn monitor(&self, chain: &Chain) -> Result<Option<ClearanceMonitor>> {
         let mut obstacles = vec![];
-        for o in &self.obstacles {
+        for (index, o) in self.obstacles.iter().enumerate() {
             if let Some(e) = &o.exact {
                 let constraints = o.constraints.iter().map(|(_, c)| c.clone()).collect();
                 obstacles.push(Monitored {
+                    index,
                     shape: ExactShape::new(e)?,
                     motion: o.motion.clone(),
                     constraints,
@@ -300,6 +302,8 @@ impl Scene {
 
 #[derive(Debug)]
 struct Monitored {
+    /// The obstacle's index in the scene (and among measured poses).
+    index: usize,
     shape: ExactShape,
     motion: Arc<dyn Motion>,
     constraints: Vec<ObstacleConstraint>,
@@ -327,8 +331,14 @@ pub struct ClearanceMonitor {
 
 impl ClearanceMonitor {
     /// The clearance [m] at time `t` of the arm with `frames` to obstacle `o`, and the closest link.
-    fn obstacle_clearance(&self, o: &Monitored, t: f64, frames: &[Frame<f64>]) -> (f64, usize) {
-        let pose = o.motion.pose(t);
+    fn obstacle_clearance(
+        &self,
+        o: &Monitored,
+        t: f64,
+        frames: &[Frame<f64>],
+        poses: &[Pose],
+    ) -> (f64, usize) {
+        let pose = poses.get(o.index).copied().unwrap_or_else(|| o.motion.pose(t));
         let placement = Placement { rotation: pose.rotation, translation: pose.translation };
         let mut best = (f64::INFINITY, 0);
         for k in 0..self.radii.len() {
@@ -342,22 +352,23 @@ impl ClearanceMonitor {
     }
 
     /// The clearance [m] at time `t` for the arm with `frames` (minimum over obstacles), and the
-    /// index of the closest link.
-    pub fn clearance(&self, t: f64, frames: &[Frame<f64>]) -> (f64, usize) {
+    /// index of the closest link. `poses` are measured obstacle poses by scene index (empty: each
+    /// obstacle's motion at `t`).
+    pub fn clearance(&self, t: f64, frames: &[Frame<f64>], poses: &[Pose]) -> (f64, usize) {
         self.obstacles
             .iter()
-            .map(|o| self.obstacle_clearance(o, t, frames))
+            .map(|o| self.obstacle_clearance(o, t, frames, poses))
             .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
     }
 }
 
 impl Monitor for ClearanceMonitor {
-    fn observe(&mut self, t: f64, q: &[f64], frames: &[Frame<f64>]) -> Observation {
+    fn observe(&mut self, t: f64, q: &[f64], frames: &[Frame<f64>], poses: &[Pose]) -> Observation {
         let mut clearance: Option<f64> = None;
         let mut gap: Option<f64> = None;
-        let sample = crate::objective::SampleInfo { k: 0, t, q_prev: q };
+        let sample = crate::objective::SampleInfo { k: 0, t, q_prev: q, obstacles: poses };
         for o in 0..self.obstacles.len() {
-            let (c, _) = self.obstacle_clearance(&self.obstacles[o], t, frames);
+            let (c, _) = self.obstacle_clearance(&self.obstacles[o], t, frames, poses);
             clearance = Some(clearance.map_or(c, |m| m.min(c)));
             for con in &mut self.obstacles[o].constraints {
                 crate::objective::Term::begin_sample(con, &sample);

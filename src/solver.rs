@@ -179,6 +179,15 @@ pub enum Status {
     Singular,
     /// A non-finite value appeared (bad target or diverging iterate): `q` is left at the last finite iterate.
     NonFinite,
+    /// Set by the controller ([`crate::control::Controller`]), never by the solver: the joint
+    /// limits kept the task from being met at this tick (the task step was scaled or the saturated
+    /// joints could not do it); the tip lags behind the target and catches up when it can.
+    Lagging,
+    /// Set by the controller: the extended model found no solution from the current configuration
+    /// (the target is out of reach, beyond the joint ranges, or too far for one tick's corrections),
+    /// and the limited step did not meet it either; the tip moves towards the target within the
+    /// limits in a damped way and stays at the nearest reachable point it finds.
+    Unreachable,
 }
 
 impl Status {
@@ -190,6 +199,8 @@ impl Status {
             Status::Stalled => "stalled",
             Status::Singular => "singular",
             Status::NonFinite => "non_finite",
+            Status::Lagging => "lagging",
+            Status::Unreachable => "unreachable",
         }
     }
 }

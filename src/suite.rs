@@ -64,7 +64,8 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     let built = scenario.build()?;
     let monitor = built.scene.monitor(&built.problem.chain)?;
     let mut tracker =
-        Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?;
+        Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?
+            .with_limits(&built.limits)?;
     if let Some(m) = monitor {
         tracker = tracker.with_monitor(Box::new(m));
     }

@@ -1,39 +1,23 @@
-//! Path tracking: solve every sample of a path, each warm-started from the previous solution, and
-//! record what happened.
+//! Path tracking: a driver over the per-tick [`Controller`] that feeds it the samples of a path and
+//! records what happened.
 //!
 //! Sample `k = 0` is the initial configuration `q₀` (not solved); samples `k = 1 … K` are solved at
 //! `t_k = k·dt`. Per sample the record holds `t`, `q`, `x_d`, the reached `x`, the iterations, `‖ε‖`,
-//! the [`Status`], and, when a [`Monitor`] is attached, the exact clearance. All buffers are reserved in
-//! [`Tracker::new`]; [`Tracker::step`] allocates nothing.
+//! the [`Status`], which limits acted, and, when a [`Monitor`] is attached, the exact clearance. All
+//! buffers are reserved in [`Tracker::new`]; [`Tracker::step`] allocates nothing. Obstacles follow the
+//! motions their constraints were built with (a loop with measured poses uses the [`Controller`]
+//! directly).
 
 use std::time::Instant;
 
+use crate::control::{Bounds, Controller, ControllerSettings, Faults, LimitSettings, Limited};
+pub use crate::control::{Monitor, Observation};
 use crate::error::{Error, Result};
 use crate::extended::Problem;
-use crate::kinematics::{Frame, forward};
-use crate::objective::{SampleInfo, TermContext};
 use crate::path::Path;
 use crate::scalar::{IDENTITY, Mat3};
-use crate::solver::{Report, Settings, Solver, Status, WarmStart};
+use crate::solver::{Report, Settings, Solver, Status};
 use crate::task::{Target, Task, TaskError, orientation_error};
-
-/// Something evaluated at every solved sample on the solution's frames, e.g. the exact clearance.
-pub trait Monitor: Send + std::fmt::Debug {
-    /// The clearance [m] (negative: penetration) at time `t` for the arm whose frames are given, and the
-    /// largest gap between what the constraints promised and what the exact distance delivered (`None`
-    /// when not measured).
-    fn observe(&mut self, t: f64, q: &[f64], frames: &[Frame<f64>]) -> Observation;
-}
-
-/// What a [`Monitor`] measured at one sample.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Observation {
-    /// Exact clearance [m] between the link capsules and the obstacles (negative: penetration depth).
-    pub clearance: Option<f64>,
-    /// Largest shortfall [m] of the exact clearance below the margin the constraints claim to keep, over
-    /// the constraints that are satisfied (`h ≤ 0`); positive means the pseudo-distance over-promised.
-    pub promise_gap: Option<f64>,
-}
 
 /// One sample's record.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,15 +26,21 @@ pub struct Sample {
     pub k: usize,
     /// Time `t_k = k·dt` [s].
     pub t: f64,
-    /// The solver's report (`None` for the initial sample).
+    /// The solve (`None` for the initial sample); its `status` is the tick's outcome: the solver's
+    /// status, or [`Status::Lagging`] / [`Status::Unreachable`] when the limits kept the task from
+    /// being met.
     pub report: Option<Report>,
+    /// Which limits acted.
+    pub limited: Limited,
+    /// Input faults.
+    pub faults: Faults,
     /// Tracking error of the solution.
     pub error: TaskError,
     /// Exact clearance and promise gap, when monitored.
     pub observation: Observation,
     /// Number of violated constraints at the solution.
     pub violated: usize,
-    /// Wall time of the solve [µs].
+    /// Wall time of the tick [µs].
     pub micros: f64,
 }
 
@@ -73,6 +63,8 @@ pub struct Trajectory {
     pub xd: Vec<f64>,
     /// Reached coordinates, `(K + 1) × m`.
     pub x: Vec<f64>,
+    /// The joint limits of the run (enforced or only measured).
+    pub bounds: Bounds,
 }
 
 impl Trajectory {
@@ -81,44 +73,33 @@ impl Trajectory {
         &self.q[k * self.n..(k + 1) * self.n]
     }
 
+    /// The joint velocity `(q_k − q_{k−1}) / dt` of sample `k` (zero at `k = 0`), joint `i`.
+    pub fn qd(&self, k: usize, i: usize) -> f64 {
+        if k == 0 { 0.0 } else { (self.q[k * self.n + i] - self.q[(k - 1) * self.n + i]) / self.dt }
+    }
+
     /// Number of solved samples `K`.
     pub fn solved(&self) -> usize {
         self.samples.len().saturating_sub(1)
     }
 }
 
-/// Solutions kept for the extrapolated warm starts (the quadratic one needs three).
-const ROOTS: usize = 3;
-
-/// Runs a path: the problem, its solver, the path and the recording.
+/// Runs a path: the controller, the path and the recording.
 #[derive(Debug)]
 pub struct Tracker {
-    problem: Problem,
-    solver: Solver,
+    controller: Controller,
     path: Path,
     dt: f64,
     rotation: Mat3<f64>,
-    q: Vec<f64>,
-    q_prev: Vec<f64>,
-    /// Newton root estimates of the last [`ROOTS`] converged solutions, sample `j` in slot `j % ROOTS`
-    /// (used by the extrapolated warm starts).
-    roots: Vec<f64>,
-    /// The offsets `e_j = q_j − r_j` of those solutions from their root estimates, same slots.
-    offsets: Vec<f64>,
-    /// Scratch for the extrapolation (length n).
-    work: Vec<f64>,
-    /// How many of the latest samples in a row converged and have an entry in `roots` (≤ [`ROOTS`]).
-    rooted: usize,
-    frames: Vec<Frame<f64>>,
     k: usize,
     total: usize,
-    monitor: Option<Box<dyn Monitor>>,
     traj: Trajectory,
 }
 
 impl Tracker {
-    /// Prepares a run from `q0` at period `dt` [s]. For pose tasks the orientation target is `rotation`,
-    /// or the initial tip orientation when `None`.
+    /// Prepares a run from `q0` at period `dt` [s], with the joint limits enforced
+    /// ([`LimitSettings::default`]; see [`Tracker::with_limits`]). For pose tasks the orientation
+    /// target is `rotation`, or the initial tip orientation when `None`.
     pub fn new(
         problem: Problem,
         settings: Settings,
@@ -131,13 +112,14 @@ impl Tracker {
             return Err(Error::parameter("dt", dt, "a finite sample period > 0 [s]"));
         }
         path.validate()?;
-        let solver = Solver::new(&problem, settings, q0)?;
-        let n = problem.dof();
-        let mut frames = vec![Frame::default(); n + 1];
-        forward(&problem.chain, q0, &mut frames);
+        let controller =
+            Controller::new(problem, ControllerSettings::new(settings, LimitSettings::default(), dt), q0)?;
+        let n = controller.problem().dof();
+        let frames = controller.frames();
         let rotation = rotation.unwrap_or(frames[n].r);
         let total = path.samples(dt);
-        let m = problem.task.dim();
+        let task = controller.problem().task;
+        let m = task.dim();
         let cap = total + 1;
         let mut traj = Trajectory {
             n,
@@ -148,62 +130,60 @@ impl Tracker {
             q: Vec::with_capacity(cap * n),
             xd: Vec::with_capacity(cap * m),
             x: Vec::with_capacity(cap * m),
+            bounds: controller.bounds().clone(),
         };
         let target = Target { position: path.position(0, dt), rotation };
-        let error = problem.task.error(&target, &frames[n]);
+        let error = task.error(&target, &frames[n]);
         traj.q.extend_from_slice(q0);
-        push_coords(&mut traj.xd, problem.task, &target.position, &target.rotation);
-        push_coords(&mut traj.x, problem.task, &frames[n].p, &frames[n].r);
+        push_coords(&mut traj.xd, task, &target.position, &target.rotation);
+        push_coords(&mut traj.x, task, &frames[n].p, &frames[n].r);
         traj.samples.push(Sample {
             k: 0,
             t: 0.0,
             report: None,
+            limited: Limited::default(),
+            faults: Faults::default(),
             error,
             observation: Observation::default(),
             violated: 0,
             micros: 0.0,
         });
-        Ok(Tracker {
-            problem,
-            solver,
-            path,
-            dt,
-            rotation,
-            q: q0.to_vec(),
-            q_prev: q0.to_vec(),
-            roots: vec![0.0; ROOTS * n],
-            offsets: vec![0.0; ROOTS * n],
-            work: vec![0.0; n],
-            rooted: 0,
-            frames,
-            k: 0,
-            total,
-            monitor: None,
-            traj,
-        })
+        Ok(Tracker { controller, path, dt, rotation, k: 0, total, traj })
+    }
+
+    /// Replaces the joint limits (e.g. [`LimitSettings::unenforced`] for the paper's method).
+    pub fn with_limits(mut self, limits: &LimitSettings) -> Result<Self> {
+        self.controller.set_limits(limits)?;
+        self.traj.bounds = self.controller.bounds().clone();
+        Ok(self)
     }
 
     /// Attaches a monitor evaluated at every sample (including `k = 0`).
-    pub fn with_monitor(mut self, mut monitor: Box<dyn Monitor>) -> Self {
-        let obs = monitor.observe(0.0, &self.q, &self.frames);
+    pub fn with_monitor(mut self, monitor: Box<dyn Monitor>) -> Self {
+        let (controller, obs) = self.controller.with_monitor(monitor);
+        self.controller = controller;
         self.traj.samples[0].observation = obs;
-        self.monitor = Some(monitor);
         self
     }
 
     /// The problem being solved.
     pub fn problem(&self) -> &Problem {
-        &self.problem
+        self.controller.problem()
     }
 
     /// The solver.
     pub fn solver(&self) -> &Solver {
-        &self.solver
+        self.controller.solver()
+    }
+
+    /// The controller the tracker drives.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
     }
 
     /// The current configuration.
     pub fn q(&self) -> &[f64] {
-        &self.q
+        self.controller.q()
     }
 
     /// Number of samples to solve, `K`.
@@ -216,74 +196,6 @@ impl Tracker {
         self.total == 0
     }
 
-    /// Replaces `self.q` (= `q_{k−1}`) by the extrapolation of [`Settings::warm_start`] when the
-    /// samples it uses were solved and converged.
-    ///
-    /// A solution `q_j` is accepted anywhere within ε_lim of its root, so the solutions themselves
-    /// carry an error of the order of the tolerance, which `3q₁ − 3q₂ + q₃` amplifies by up to √19.
-    /// The extrapolation therefore works on the Newton root estimates `r_j` of the solutions
-    /// ([`Solver::root_estimate`]), with offsets `e_j = q_j − r_j`. The roots are not independent of
-    /// the solutions, though: each sample's objective is anchored at the previous solution (`q_prev`
-    /// of minimum displacement), so along ker J the root of sample `k` moves with `q_{k−1}`:
-    /// `r_k = q_{k−1} + d_k` with a smooth increment `d_k`, while across it (the task directions) `r_k`
-    /// is fixed by the path alone. Extrapolating the roots in the task directions and the increments
-    /// along ker J gives, with the projector `P = I − J⁺J` at `q_{k−1}`,
-    ///
-    /// ```text
-    /// linear:     q = 2r₁ − r₂        + P (e₁ − e₂)
-    /// quadratic:  q = 3r₁ − 3r₂ + r₃  + P (e₁ − 2e₂ + e₃)
-    /// ```
-    ///
-    /// whose error is the truncation error alone: the offsets do not feed back (extrapolating the
-    /// roots alone along ker J would double them from sample to sample).
-    fn extrapolate_warm_start(&mut self) {
-        let mode = self.solver.settings().warm_start;
-        let h = mode.history();
-        if h == 0 || self.rooted < h + 1 {
-            return;
-        }
-        let n = self.traj.n;
-        let k = self.k; // the sample about to be solved
-        let slot = |back: usize| (k - back) % ROOTS * n;
-        let (s1, s2, s3) = (slot(1), slot(2), slot(3.min(k)));
-        let (r, e) = (&self.roots, &self.offsets);
-        for j in 0..n {
-            let (p, d) = match mode {
-                WarmStart::Previous => (self.q[j], 0.0),
-                WarmStart::Linear => (2.0 * r[s1 + j] - r[s2 + j], e[s1 + j] - e[s2 + j]),
-                WarmStart::Quadratic => {
-                    (3.0 * r[s1 + j] - 3.0 * r[s2 + j] + r[s3 + j], e[s1 + j] - 2.0 * e[s2 + j] + e[s3 + j])
-                }
-            };
-            self.q[j] = p;
-            self.work[j] = d;
-        }
-        if self.solver.project_onto_kernel(&mut self.work) {
-            for (q, d) in self.q.iter_mut().zip(&self.work) {
-                *q += d;
-            }
-        }
-    }
-
-    /// Records the root estimate and offset of sample `k`'s solution for the extrapolated warm
-    /// starts.
-    fn record_root(&mut self, k: usize, status: Status) {
-        if self.solver.settings().warm_start.history() == 0 {
-            return;
-        }
-        if status != Status::Converged {
-            self.rooted = 0;
-            return;
-        }
-        let n = self.traj.n;
-        let at = k % ROOTS * n..(k % ROOTS + 1) * n;
-        self.solver.root_estimate(&self.q, &mut self.roots[at.clone()]);
-        for ((e, q), r) in self.offsets[at.clone()].iter_mut().zip(&self.q).zip(&self.roots[at]) {
-            *e = q - r;
-        }
-        self.rooted = (self.rooted + 1).min(ROOTS);
-    }
-
     /// Solves the next sample; `None` when the path is done.
     pub fn step(&mut self) -> Option<Sample> {
         if self.k >= self.total {
@@ -291,38 +203,28 @@ impl Tracker {
         }
         self.k += 1;
         let k = self.k;
-        let t = k as f64 * self.dt;
         let target = Target { position: self.path.position(k, self.dt), rotation: self.rotation };
-        self.q_prev.copy_from_slice(&self.q);
-        self.extrapolate_warm_start();
-        let sample = SampleInfo { k, t, q_prev: &self.q_prev };
         let start = Instant::now();
-        let report = self.solver.solve(&mut self.problem, &target, &sample, &mut self.q);
-        self.record_root(k, report.status);
+        let tick = self.controller.step(&target);
         let micros = start.elapsed().as_secs_f64() * 1e6;
-        let n = self.problem.dof();
-        // The solver's last evaluation is usually at the returned q: reuse its frames.
-        match self.solver.extended().frames_at(&self.problem.chain, &self.q) {
-            Some(f) => self.frames.copy_from_slice(f),
-            None => forward(&self.problem.chain, &self.q, &mut self.frames),
-        }
-        let error = self.problem.task.error(&target, &self.frames[n]);
-        let check = self.problem.objective.check(&TermContext {
-            q: &self.q,
-            frames: &self.frames,
-            q_prev: &self.q_prev,
-            t,
-            chain: &self.problem.chain,
-        });
-        let observation = match self.monitor.as_mut() {
-            Some(m) => m.observe(t, &self.q, &self.frames),
-            None => Observation::default(),
+        let report = Report { status: tick.status, ..tick.report };
+        let rec = Sample {
+            k,
+            t: tick.t,
+            report: Some(report),
+            limited: tick.limited,
+            faults: tick.faults,
+            error: tick.error,
+            observation: tick.observation,
+            violated: tick.violated,
+            micros,
         };
-        let rec = Sample { k, t, report: Some(report), error, observation, violated: check.violated, micros };
-        let task = self.problem.task;
-        self.traj.q.extend_from_slice(&self.q);
+        let task = self.controller.problem().task;
+        let n = self.traj.n;
+        let tip = self.controller.frames()[n];
+        self.traj.q.extend_from_slice(self.controller.q());
         push_coords(&mut self.traj.xd, task, &target.position, &target.rotation);
-        push_coords(&mut self.traj.x, task, &self.frames[n].p, &self.frames[n].r);
+        push_coords(&mut self.traj.x, task, &tip.p, &tip.r);
         self.traj.samples.push(rec);
         Some(rec)
     }

@@ -24,7 +24,7 @@ fn nan_or_infinite_target_is_a_status() {
     let mut solver = Solver::new(&p, Settings::default(), &QA).unwrap();
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let mut q = QA;
-        let sample = SampleInfo { k: 1, t: 0.001, q_prev: &QA };
+        let sample = SampleInfo { k: 1, t: 0.001, q_prev: &QA, obstacles: &[] };
         let r = solver.solve(&mut p, &Target::at([bad, 0.2, 0.0]), &sample, &mut q);
         assert_eq!(r.status, Status::NonFinite);
         assert_eq!(q, QA, "q must be left untouched");

@@ -92,7 +92,7 @@ fn planar_4r_every_builtin_scenario() {
             let k = 1 + (s * 37) % total.max(1);
             let t = k as f64 * built.dt;
             let q_prev = built.q0.clone();
-            built.problem.objective.begin_sample(&SampleInfo { k, t, q_prev: &q_prev });
+            built.problem.objective.begin_sample(&SampleInfo { k, t, q_prev: &q_prev, obstacles: &[] });
             let target = Target::at(built.path.position(k, built.dt));
             let q: Vec<f64> =
                 built.q0.iter().zip(common::uniform(&mut rng, n, -1.2, 1.2)).map(|(a, d)| a + d).collect();

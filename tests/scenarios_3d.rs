@@ -101,7 +101,7 @@ fn extended_jacobian_with_obstacle_terms_matches_finite_differences() {
         for (k, q, near) in cases {
             let t = k as f64 * traj.dt;
             let q_prev = traj.q(k - 1).to_vec();
-            let info = SampleInfo { k, t, q_prev: &q_prev };
+            let info = SampleInfo { k, t, q_prev: &q_prev, obstacles: &[] };
             with.problem.objective.begin_sample(&info);
             without.problem.objective.begin_sample(&info);
             let target = Target { position: with.path.position(k, traj.dt), rotation };

@@ -29,7 +29,7 @@ fn root_estimate_is_much_closer_to_the_root() {
             // Every 4th sample jumps ahead on the path, so that it needs corrections.
             let target = Target::at(built.path.position(if k % 4 == 0 { k + 20 } else { k }, built.dt));
             q_prev.copy_from_slice(&q);
-            let sample = SampleInfo { k, t, q_prev: &q_prev };
+            let sample = SampleInfo { k, t, q_prev: &q_prev, obstacles: &[] };
             let r = solver.solve(&mut problem, &target, &sample, &mut q);
             assert_eq!(r.status, Status::Converged, "sample {k}: {r:?}");
             let has_factor = solver.root_estimate(&q, &mut est);

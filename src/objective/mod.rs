@@ -59,6 +59,9 @@ pub struct SampleInfo<'a> {
     pub t: f64,
     /// The previous sample's solution.
     pub q_prev: &'a [f64],
+    /// Obstacle poses measured at run time, indexed as the controller's obstacles (empty: every
+    /// obstacle follows its own motion at `t`); see [`crate::control::Controller::set_obstacle_pose`].
+    pub obstacles: &'a [crate::obstacle::motion::Pose],
 }
 
 /// A constraint's state at a solution, for reporting (see [`Term::check`]).

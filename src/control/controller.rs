@@ -1,0 +1,549 @@
+//! The per-tick controller: for loops that know the target and the obstacles only at run time.
+//!
+//! Built once from a [`Problem`] (robot, task, objective with its obstacle constraints), the
+//! [`ControllerSettings`] and the start `q₀`; then, every tick of period `dt` [s]:
+//!
+//! 1. the desired tip pose `x_d(t_k)` (base frame; position [m], rotation matrix) is checked — a
+//!    non-finite or non-orthonormal target is refused ([`Faults::target_refused`]) and the last valid
+//!    one is kept;
+//! 2. the obstacle poses set since the last tick ([`Controller::set_obstacle_pose`], by index or
+//!    name, optionally with a twist) are extrapolated to `t_k` with their twist for at most
+//!    [`ControllerSettings::sensor_timeout`]; an older measurement is held and reported stale;
+//! 3. the extended model of [`crate::extended`] is solved by [`Solver::solve`] from the extrapolated
+//!    warm start of [`Settings::warm_start`] (Newton root estimates, see [`Controller`]), with
+//!    Jacobian reuse if set;
+//! 4. the result must lie in the tick box of [`super::limits`] (position range, velocity and
+//!    acceleration bounds). If it does, it is the command (the paper's method, untouched). If it does
+//!    not, or the solve failed, the limited step of [`super::saturation`] solves the task inside the
+//!    box, pulled towards the solution in the null space: the task keeps priority, the optimisation
+//!    motion is what gets limited; when even that does not fit the task is scaled and the tip lags
+//!    ([`Status::Lagging`]), and a target out of reach leaves the tip at the nearest reachable point
+//!    ([`Status::Unreachable`]). The command is clamped into the box at the end, so
+//!    `q_min ≤ q_k ≤ q_max` and `|q_k − q_{k−1}| ≤ v_max dt` hold for every command of an enforced
+//!    controller, whatever the input.
+//!
+//! Every buffer is allocated in [`Controller::new`]; [`Controller::step`] allocates nothing (tested
+//! in `tests/no_alloc.rs`). Its cost is bounded: at most `N_max` corrections of the extended model and
+//! [`super::saturation::MAX_ITERATIONS`] limited iterations.
+
+use crate::error::{Error, Result};
+use crate::extended::Problem;
+use crate::kinematics::{Frame, forward};
+use crate::objective::{SampleInfo, TermContext};
+use crate::obstacle::motion::Pose;
+use crate::scalar::{Mat3, Vec3, axis_angle, mat_mul};
+use crate::solver::{Report, Settings, Solver, Status, WarmStart};
+use crate::task::{Target, TaskError};
+
+use super::limits::{Bounds, LimitSettings, Limited, TickBox};
+use super::saturation::Saturation;
+
+/// Something evaluated at every tick on the command's frames, e.g. the exact clearance.
+pub trait Monitor: Send + std::fmt::Debug {
+    /// The clearance [m] (negative: penetration) at time `t` for the arm whose frames are given, with
+    /// the obstacles at `poses` (indexed as the controller's obstacles; empty: each obstacle's own
+    /// motion at `t`), and the largest gap between what the constraints promised and what the exact
+    /// distance delivered (`None` when not measured).
+    fn observe(&mut self, t: f64, q: &[f64], frames: &[Frame<f64>], poses: &[Pose]) -> Observation;
+}
+
+/// What a [`Monitor`] measured at one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Observation {
+    /// Exact clearance [m] between the link capsules and the obstacles (negative: penetration depth).
+    pub clearance: Option<f64>,
+    /// Largest shortfall [m] of the exact clearance below the margin the constraints claim to keep, over
+    /// the constraints that are satisfied (`h ≤ 0`); positive means the pseudo-distance over-promised.
+    pub promise_gap: Option<f64>,
+}
+
+/// The settings of a [`Controller`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerSettings {
+    /// The extended model's solver (rule, tolerance, N_max, Jacobian reuse, warm start).
+    pub solver: Settings,
+    /// The joint limits.
+    pub limits: LimitSettings,
+    /// Tick period [s].
+    pub dt: f64,
+    /// How long [s] an obstacle measurement is extrapolated with its twist before it is held and
+    /// reported stale (default 0.1 s).
+    pub sensor_timeout: f64,
+}
+
+impl ControllerSettings {
+    /// `solver` and `limits` at period `dt` [s], sensor timeout 0.1 s.
+    pub fn new(solver: Settings, limits: LimitSettings, dt: f64) -> Self {
+        ControllerSettings { solver, limits, dt, sensor_timeout: 0.1 }
+    }
+}
+
+/// A rigid-body velocity in the base frame: linear [m/s] of the obstacle frame's origin, angular
+/// [rad/s].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Twist {
+    /// Linear velocity [m/s].
+    pub linear: Vec3<f64>,
+    /// Angular velocity [rad/s].
+    pub angular: Vec3<f64>,
+}
+
+/// Input faults seen at a tick (none is an error: the tick still returns a safe command).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Faults {
+    /// The target was not finite (or its rotation not orthonormal): the last valid one was used.
+    pub target_refused: bool,
+    /// Some obstacle's last measurement is older than the sensor timeout.
+    pub obstacle_stale: bool,
+    /// The monitored exact clearance is negative.
+    pub collision: bool,
+}
+
+impl Faults {
+    /// `target_refused+obstacle_stale+…` (empty when none).
+    pub fn label(self) -> String {
+        let mut parts = vec![];
+        for (on, name) in [
+            (self.target_refused, "target_refused"),
+            (self.obstacle_stale, "obstacle_stale"),
+            (self.collision, "collision"),
+        ] {
+            if on {
+                parts.push(name);
+            }
+        }
+        parts.join("+")
+    }
+}
+
+/// What one tick did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// Tick index `k ≥ 1`.
+    pub k: usize,
+    /// Time `t_k = k·dt` [s].
+    pub t: f64,
+    /// The outcome: the solver's status, or [`Status::Lagging`] / [`Status::Unreachable`] when the
+    /// limited step could not meet the task.
+    pub status: Status,
+    /// The extended model's solve.
+    pub report: Report,
+    /// Which limits acted.
+    pub limited: Limited,
+    /// Tracking error of the command.
+    pub error: TaskError,
+    /// Exact clearance and promise gap, when monitored.
+    pub observation: Observation,
+    /// Input faults.
+    pub faults: Faults,
+    /// Number of violated constraints at the command.
+    pub violated: usize,
+}
+
+#[derive(Debug, Clone)]
+struct SensedObstacle {
+    name: String,
+    pose: Pose,
+    twist: Twist,
+    stamp: f64,
+}
+
+/// Solutions kept for the extrapolated warm starts (the quadratic one needs three).
+const ROOTS: usize = 3;
+
+/// The per-tick controller (see the module documentation).
+#[derive(Debug)]
+pub struct Controller {
+    problem: Problem,
+    solver: Solver,
+    bounds: Bounds,
+    bx: TickBox,
+    saturation: Saturation,
+    dt: f64,
+    timeout: f64,
+    k: usize,
+    q: Vec<f64>,
+    q_prev: Vec<f64>,
+    qd: Vec<f64>,
+    q_solve: Vec<f64>,
+    /// Newton root estimates of the last [`ROOTS`] converged solutions, tick `j` in slot `j % ROOTS`.
+    roots: Vec<f64>,
+    /// The offsets `e_j = q_j − r_j` of those solutions from their root estimates, same slots.
+    offsets: Vec<f64>,
+    work: Vec<f64>,
+    /// How many of the latest ticks in a row were converged, unlimited solutions with an entry in
+    /// `roots` (≤ [`ROOTS`]).
+    rooted: usize,
+    frames: Vec<Frame<f64>>,
+    target: Target,
+    obstacles: Vec<SensedObstacle>,
+    poses: Vec<Pose>,
+    monitor: Option<Box<dyn Monitor>>,
+}
+
+fn orthonormal(r: &Mat3<f64>) -> bool {
+    (0..3).all(|i| {
+        (0..3).all(|j| {
+            let d: f64 = (0..3).map(|l| r[l][i] * r[l][j]).sum();
+            (d - if i == j { 1.0 } else { 0.0 }).abs() < 1e-6
+        })
+    })
+}
+
+fn valid_target(t: &Target) -> bool {
+    t.is_finite() && orthonormal(&t.rotation)
+}
+
+impl Controller {
+    /// A controller for `problem` starting at `q0`. Checks the settings, `q0` and the limit
+    /// overrides. The initial target is the tip pose at `q0`.
+    pub fn new(problem: Problem, settings: ControllerSettings, q0: &[f64]) -> Result<Self> {
+        let dt = settings.dt;
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(Error::parameter("dt", dt, "a finite tick period > 0 [s]"));
+        }
+        if !(settings.sensor_timeout >= 0.0) {
+            return Err(Error::parameter(
+                "sensor_timeout",
+                settings.sensor_timeout,
+                "a duration >= 0 [s] (inf: never stale)",
+            ));
+        }
+        let solver = Solver::new(&problem, settings.solver, q0)?;
+        let bounds = Bounds::new(&problem.chain, &settings.limits)?;
+        let (n, m) = (problem.dof(), problem.task.dim());
+        let mut frames = vec![Frame::default(); n + 1];
+        forward(&problem.chain, q0, &mut frames);
+        let target = Target { position: frames[n].p, rotation: frames[n].r };
+        Ok(Controller {
+            problem,
+            solver,
+            bounds,
+            bx: TickBox::new(n),
+            saturation: Saturation::new(n, m),
+            dt,
+            timeout: settings.sensor_timeout,
+            k: 0,
+            q: q0.to_vec(),
+            q_prev: q0.to_vec(),
+            qd: vec![0.0; n],
+            q_solve: vec![0.0; n],
+            roots: vec![0.0; ROOTS * n],
+            offsets: vec![0.0; ROOTS * n],
+            work: vec![0.0; n],
+            rooted: 0,
+            frames,
+            target,
+            obstacles: vec![],
+            poses: vec![],
+            monitor: None,
+        })
+    }
+
+    /// Registers the obstacles whose poses the loop will set, by name, with their initial poses.
+    /// Obstacle constraints built with [`crate::avoidance::ObstacleConstraint::for_obstacle`] `i`
+    /// (the scene does this) then use pose `i` instead of their own motion.
+    pub fn with_obstacles(mut self, obstacles: impl IntoIterator<Item = (String, Pose)>) -> Self {
+        self.obstacles = obstacles
+            .into_iter()
+            .map(|(name, pose)| SensedObstacle { name, pose, twist: Twist::default(), stamp: 0.0 })
+            .collect();
+        self.poses = self.obstacles.iter().map(|o| o.pose).collect();
+        self
+    }
+
+    /// Registers the obstacles of a scene with their poses at `t = 0`.
+    pub fn with_scene(self, scene: &crate::scene::Scene) -> Self {
+        let list: Vec<(String, Pose)> =
+            scene.obstacles().iter().map(|o| (o.name.clone(), o.motion.pose(0.0))).collect();
+        self.with_obstacles(list)
+    }
+
+    /// Attaches a monitor evaluated at every tick (its first observation is at `q₀`, returned).
+    pub fn with_monitor(mut self, mut monitor: Box<dyn Monitor>) -> (Self, Observation) {
+        let obs = monitor.observe(0.0, &self.q, &self.frames, &self.poses);
+        self.monitor = Some(monitor);
+        (self, obs)
+    }
+
+    /// The index of the obstacle called `name`.
+    pub fn obstacle_index(&self, name: &str) -> Result<usize> {
+        self.obstacles.iter().position(|o| o.name == name).ok_or_else(|| Error::NotFound {
+            kind: "obstacle",
+            name: name.into(),
+            valid: self.obstacles.iter().map(|o| o.name.as_str()).collect::<Vec<_>>().join(", "),
+        })
+    }
+
+    /// Sets obstacle `index`'s pose measured now (applied from the next tick on), optionally with its
+    /// twist for extrapolation. A non-finite pose or twist, or a rotation that is not orthonormal, is
+    /// refused with an error and the last valid measurement kept.
+    pub fn set_obstacle_pose(&mut self, index: usize, pose: &Pose, twist: Option<&Twist>) -> Result<()> {
+        let n = self.obstacles.len();
+        if index >= n {
+            return Err(Error::parameter("obstacle index", index, format!("an index in 0..{n}")));
+        }
+        let finite = pose.translation.iter().chain(pose.rotation.iter().flatten()).all(|v| v.is_finite());
+        if !finite || !orthonormal(&pose.rotation) {
+            return Err(Error::parameter(
+                format!("pose of obstacle '{}'", self.obstacles[index].name),
+                format!("{:?}", pose.translation),
+                "a finite translation [m] and an orthonormal rotation",
+            ));
+        }
+        let twist = twist.copied().unwrap_or_default();
+        if !twist.linear.iter().chain(&twist.angular).all(|v| v.is_finite()) {
+            return Err(Error::parameter(
+                format!("twist of obstacle '{}'", self.obstacles[index].name),
+                format!("{:?}", twist),
+                "finite velocities [m/s, rad/s]",
+            ));
+        }
+        let o = &mut self.obstacles[index];
+        o.pose = *pose;
+        o.twist = twist;
+        o.stamp = self.k as f64 * self.dt;
+        Ok(())
+    }
+
+    /// [`Controller::set_obstacle_pose`] by name.
+    pub fn set_obstacle_pose_by_name(
+        &mut self,
+        name: &str,
+        pose: &Pose,
+        twist: Option<&Twist>,
+    ) -> Result<()> {
+        let i = self.obstacle_index(name)?;
+        self.set_obstacle_pose(i, pose, twist)
+    }
+
+    /// Replaces the joint limits (checked against the chain).
+    pub fn set_limits(&mut self, limits: &LimitSettings) -> Result<()> {
+        self.bounds = Bounds::new(&self.problem.chain, limits)?;
+        Ok(())
+    }
+
+    /// The problem.
+    pub fn problem(&self) -> &Problem {
+        &self.problem
+    }
+
+    /// The solver of the extended model.
+    pub fn solver(&self) -> &Solver {
+        &self.solver
+    }
+
+    /// The resolved joint limits.
+    pub fn bounds(&self) -> &Bounds {
+        &self.bounds
+    }
+
+    /// The last command `q_k` [rad or m].
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Its velocity `(q_k − q_{k−1}) / dt` [rad/s or m/s].
+    pub fn qd(&self) -> &[f64] {
+        &self.qd
+    }
+
+    /// The frames at the last command.
+    pub fn frames(&self) -> &[Frame<f64>] {
+        &self.frames
+    }
+
+    /// The tick period [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Ticks done.
+    pub fn ticks(&self) -> usize {
+        self.k
+    }
+
+    /// The obstacle poses used at the last tick (empty when no obstacle is registered).
+    pub fn obstacle_poses(&self) -> &[Pose] {
+        &self.poses
+    }
+
+    /// Restarts from `q` at rest (velocity 0), keeping the tick count and the obstacles; the warm
+    /// start history is cleared.
+    pub fn reset(&mut self, q: &[f64]) -> Result<()> {
+        self.problem.chain.check_q(q)?;
+        self.q.copy_from_slice(q);
+        self.q_prev.copy_from_slice(q);
+        self.qd.fill(0.0);
+        self.rooted = 0;
+        forward(&self.problem.chain, q, &mut self.frames);
+        Ok(())
+    }
+
+    /// The obstacle poses at time `t`: each measurement extrapolated with its twist for at most the
+    /// sensor timeout. Returns whether one is stale.
+    fn update_poses(&mut self, t: f64) -> bool {
+        let mut stale = false;
+        for (o, p) in self.obstacles.iter().zip(self.poses.iter_mut()) {
+            let age = (t - o.stamp).max(0.0);
+            if age > self.timeout {
+                stale = true;
+            }
+            let h = age.min(self.timeout);
+            if !h.is_finite() || h == 0.0 {
+                *p = o.pose;
+                continue;
+            }
+            let v = &o.twist.linear;
+            let w = &o.twist.angular;
+            let translation: Vec3<f64> = std::array::from_fn(|a| o.pose.translation[a] + v[a] * h);
+            let wn = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            let rotation = if wn > 0.0 {
+                let axis = [w[0] / wn, w[1] / wn, w[2] / wn];
+                mat_mul(&axis_angle(&axis, wn * h), &o.pose.rotation)
+            } else {
+                o.pose.rotation
+            };
+            *p = Pose { rotation, translation };
+        }
+        stale
+    }
+
+    /// Replaces `self.q_solve` (= `q_{k−1}`) by the extrapolation of [`Settings::warm_start`] when the
+    /// ticks it uses were converged, unlimited solutions.
+    ///
+    /// A solution `q_j` is accepted anywhere within ε_lim of its root, so the solutions themselves
+    /// carry an error of the order of the tolerance, which `3q₁ − 3q₂ + q₃` amplifies by up to √19.
+    /// The extrapolation therefore works on the Newton root estimates `r_j` of the solutions
+    /// ([`Solver::root_estimate`]), with offsets `e_j = q_j − r_j`. The roots are not independent of
+    /// the solutions, though: each tick's objective is anchored at the previous solution (`q_prev`
+    /// of minimum displacement), so along ker J the root of tick `k` moves with `q_{k−1}`:
+    /// `r_k = q_{k−1} + d_k` with a smooth increment `d_k`, while across it (the task directions) `r_k`
+    /// is fixed by the path alone. Extrapolating the roots in the task directions and the increments
+    /// along ker J gives, with the projector `P = I − J⁺J` at `q_{k−1}`,
+    ///
+    /// ```text
+    /// linear:     q = 2r₁ − r₂        + P (e₁ − e₂)
+    /// quadratic:  q = 3r₁ − 3r₂ + r₃  + P (e₁ − 2e₂ + e₃)
+    /// ```
+    ///
+    /// whose error is the truncation error alone: the offsets do not feed back (extrapolating the
+    /// roots alone along ker J would double them from tick to tick).
+    fn extrapolate_warm_start(&mut self) {
+        let mode = self.solver.settings().warm_start;
+        let h = mode.history();
+        if h == 0 || self.rooted < h + 1 {
+            return;
+        }
+        let n = self.q.len();
+        let k = self.k; // the tick about to be solved
+        let slot = |back: usize| (k - back) % ROOTS * n;
+        let (s1, s2, s3) = (slot(1), slot(2), slot(3.min(k)));
+        let (r, e) = (&self.roots, &self.offsets);
+        for j in 0..n {
+            let (p, d) = match mode {
+                WarmStart::Previous => (self.q_solve[j], 0.0),
+                WarmStart::Linear => (2.0 * r[s1 + j] - r[s2 + j], e[s1 + j] - e[s2 + j]),
+                WarmStart::Quadratic => {
+                    (3.0 * r[s1 + j] - 3.0 * r[s2 + j] + r[s3 + j], e[s1 + j] - 2.0 * e[s2 + j] + e[s3 + j])
+                }
+            };
+            self.q_solve[j] = p;
+            self.work[j] = d;
+        }
+        if self.solver.project_onto_kernel(&mut self.work) {
+            for (q, d) in self.q_solve.iter_mut().zip(&self.work) {
+                *q += d;
+            }
+        }
+    }
+
+    /// Records the root estimate and offset of tick `k`'s command (an unlimited converged solution)
+    /// for the extrapolated warm starts; any other outcome clears the history.
+    fn record_root(&mut self, k: usize, usable: bool) {
+        if self.solver.settings().warm_start.history() == 0 {
+            return;
+        }
+        if !usable {
+            self.rooted = 0;
+            return;
+        }
+        let n = self.q.len();
+        let at = k % ROOTS * n..(k % ROOTS + 1) * n;
+        self.solver.root_estimate(&self.q, &mut self.roots[at.clone()]);
+        for ((e, q), r) in self.offsets[at.clone()].iter_mut().zip(&self.q).zip(&self.roots[at]) {
+            *e = q - r;
+        }
+        self.rooted = (self.rooted + 1).min(ROOTS);
+    }
+
+    /// One tick towards `target` (see the module documentation); the command is [`Controller::q`].
+    pub fn step(&mut self, target: &Target) -> Tick {
+        let mut faults = Faults::default();
+        if valid_target(target) {
+            self.target = *target;
+        } else {
+            faults.target_refused = true;
+        }
+        let target = self.target;
+        self.k += 1;
+        let k = self.k;
+        let t = k as f64 * self.dt;
+        faults.obstacle_stale = self.update_poses(t);
+        self.q_prev.copy_from_slice(&self.q);
+        self.bounds.tick_box(&self.q_prev, &self.qd, self.dt, &mut self.bx);
+        self.q_solve.copy_from_slice(&self.q);
+        self.extrapolate_warm_start();
+        let sample = SampleInfo { k, t, q_prev: &self.q_prev, obstacles: &self.poses };
+        let report = self.solver.solve(&mut self.problem, &target, &sample, &mut self.q_solve);
+        let solved = report.status == Status::Converged && self.q_solve.iter().all(|v| v.is_finite());
+        let mut status = report.status;
+        let mut limited = Limited::default();
+        let unlimited = !self.bounds.enforce || (solved && self.bx.contains(&self.q_solve));
+        if unlimited {
+            if self.q_solve.iter().all(|v| v.is_finite()) {
+                self.q.copy_from_slice(&self.q_solve);
+            }
+        } else {
+            // The limited step, from the clamped solution when there is one, else from q_{k−1}.
+            let reference = if solved { Some(&self.q_solve[..]) } else { None };
+            let start = if solved { &self.q_solve } else { &self.q_prev };
+            self.q.copy_from_slice(start);
+            let eps = self.solver.settings().eps_lim;
+            let out = self.saturation.solve(&self.problem, &target, &self.bx, reference, eps, &mut self.q);
+            limited = out.limited;
+            if !out.met {
+                // A solution exists but the limits keep the command from it: lagging. No solution
+                // was found from here: unreachable (the tip still moves towards the target).
+                status = if solved { Status::Lagging } else { Status::Unreachable };
+            }
+            limited = limited.union(self.bx.clamp(&mut self.q));
+            if self.bx.acceleration_dropped {
+                limited.acceleration = true;
+            }
+        }
+        self.record_root(k, unlimited && solved);
+        for i in 0..self.q.len() {
+            self.qd[i] = (self.q[i] - self.q_prev[i]) / self.dt;
+        }
+        let n = self.problem.dof();
+        match self.solver.extended().frames_at(&self.problem.chain, &self.q) {
+            Some(f) => self.frames.copy_from_slice(f),
+            None => forward(&self.problem.chain, &self.q, &mut self.frames),
+        }
+        let error = self.problem.task.error(&target, &self.frames[n]);
+        let check = self.problem.objective.check(&TermContext {
+            q: &self.q,
+            frames: &self.frames,
+            q_prev: &self.q_prev,
+            t,
+            chain: &self.problem.chain,
+        });
+        let observation = match self.monitor.as_mut() {
+            Some(m) => m.observe(t, &self.q, &self.frames, &self.poses),
+            None => Observation::default(),
+        };
+        faults.collision = observation.clearance.is_some_and(|c| c < 0.0);
+        Tick { k, t, status, report, limited, error, observation, faults, violated: check.violated }
+    }
+}

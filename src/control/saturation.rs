@@ -1,0 +1,318 @@
+//! The limited step: the task solved within the tick box by saturation in the null space (after
+//! Flacco, De Luca and Khatib, *Motion control of redundant robots under joint constraints:
+//! saturation in the null space*, ICRA 2012), at position level with Gauss–Newton iterations.
+//!
+//! Notation: `ε(q) = x_d ⊖ f(q)` is the task residual of [`crate::task`] (m entries: metres, and
+//! radians for the rotation vector of pose tasks), `D = ∂ε/∂q` (m × n; `D = −J`, `J` the task
+//! Jacobian), `[lo, hi]` the tick box of [`super::limits`], `q_ref` the configuration the
+//! optimisation asked for (the extended model's solution, which already contains the null-space
+//! motion of the objective and of the obstacle constraints).
+//!
+//! From `q = clamp(q_ref)` (or the previous command when there is no solution), each iteration takes
+//!
+//! ```text
+//! S        saturated joints, held at their bound: δ_S = b_S − q_S
+//! d        = q_ref − q on the free joints (the wanted secondary motion), 0 on S
+//! Δq_free  = d + D_Wᵀ (D_W D_Wᵀ + λ² I)⁻¹ (−ε − D δ_S − D_W d)      D_W: D with the columns of S zeroed
+//! Δq       = δ_S + Δq_free
+//! ```
+//!
+//! (`λ² = λ₀² + c‖ε‖²`: a damped least-squares step, small at a regular configuration near the
+//! target, large far from it or at a singularity, so an unreachable target is approached in a
+//! damped way). If `q + Δq` leaves the box, the free joint that leaves it first joins `S` and the step
+//! is recomputed; when no free set makes the whole step fit, the largest fitting fraction `α Δq` of
+//! the best set is taken (the task is scaled: the tip lags and catches up on later ticks). The task
+//! keeps priority over the secondary motion: `D_W d` is removed from the task directions, so the
+//! saturation limits the optimisation motion first. The iteration stops when `‖ε‖₂ < ε_lim`, when
+//! the step vanishes, or after [`MAX_ITERATIONS`]; every iterate lies in the box. Cost per
+//! iteration: one forward pass with frame derivatives (`O(n²)`) and at most `n + 1` Cholesky
+//! factorisations of an m × m matrix; nothing is allocated.
+
+use crate::chainrule::FrameDerivatives;
+use crate::extended::Problem;
+use crate::scalar::{Dual64, Mat3};
+use crate::task::{Target, Task, orientation_error};
+
+use super::limits::{Limited, TickBox};
+
+/// Gauss–Newton iterations per tick at most.
+pub const MAX_ITERATIONS: usize = 20;
+
+/// Base damping λ₀² of the least-squares step.
+const LAMBDA0_SQ: f64 = 1e-10;
+
+/// Damping growth with the residual: `λ² = λ₀² + c ‖ε‖²`.
+const DAMPING_GAIN: f64 = 1e-2;
+
+/// How the limited step ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// `‖ε‖₂ < ε_lim` at the result.
+    pub met: bool,
+    /// `‖ε‖₂` at the result.
+    pub residual: f64,
+    /// Which limits held joints (or scaled the task).
+    pub limited: Limited,
+    /// Iterations taken.
+    pub iterations: usize,
+}
+
+/// Workspace of the limited step, allocated once.
+#[derive(Debug, Clone)]
+pub struct Saturation {
+    n: usize,
+    m: usize,
+    kin: FrameDerivatives,
+    eps: [f64; 6],
+    /// `D = ∂ε/∂q`, m × n column-major.
+    d: Vec<f64>,
+    q_ref: Vec<f64>,
+    secondary: Vec<f64>,
+    dq: Vec<f64>,
+    best: Vec<f64>,
+    saturated: Vec<bool>,
+    at_lo: Vec<bool>,
+    /// The bound a saturated joint is held at.
+    sat_value: Vec<f64>,
+}
+
+impl Saturation {
+    /// A workspace for `n` joints and a task of dimension `m`.
+    pub fn new(n: usize, m: usize) -> Self {
+        Saturation {
+            n,
+            m,
+            kin: FrameDerivatives::new(n),
+            eps: [0.0; 6],
+            d: vec![0.0; m * n],
+            q_ref: vec![0.0; n],
+            secondary: vec![0.0; n],
+            dq: vec![0.0; n],
+            best: vec![0.0; n],
+            saturated: vec![false; n],
+            at_lo: vec![false; n],
+            sat_value: vec![0.0; n],
+        }
+    }
+
+    /// `ε` and `D` at `q`; returns `‖ε‖₂` (NaN when not finite).
+    fn evaluate(&mut self, problem: &Problem, target: &Target, q: &[f64]) -> f64 {
+        let (n, m) = (self.n, self.m);
+        self.kin.compute(&problem.chain, q);
+        let tip = self.kin.frames()[n];
+        problem.task.residual(target, &tip, &mut self.eps[..m]);
+        let mp = m.min(3);
+        for j in 0..n {
+            let dp = self.kin.dp(n, j);
+            for a in 0..mp {
+                self.d[a + m * j] = -dp[a];
+            }
+            if problem.task == Task::Pose {
+                let dr = self.kin.dr(n, j);
+                let r: Mat3<Dual64> =
+                    std::array::from_fn(|a| std::array::from_fn(|b| Dual64::new(tip.r[a][b], dr[a][b])));
+                let o = orientation_error(&target.rotation, &r);
+                for a in 0..3 {
+                    self.d[3 + a + m * j] = o[a].eps;
+                }
+            }
+        }
+        let r = self.eps[..m].iter().map(|v| v * v).sum::<f64>().sqrt();
+        if r.is_finite() && self.d.iter().all(|v| v.is_finite()) { r } else { f64::NAN }
+    }
+
+    /// Solves the task within `bx` from `q` (which must lie in `bx`; it is clamped first), pulled
+    /// towards `reference` in the null space (`None`: no secondary motion). `q` leaves as the
+    /// result, inside `bx`.
+    pub fn solve(
+        &mut self,
+        problem: &Problem,
+        target: &Target,
+        bx: &TickBox,
+        reference: Option<&[f64]>,
+        eps_lim: f64,
+        q: &mut [f64],
+    ) -> Outcome {
+        let n = self.n;
+        match reference {
+            Some(r) => self.q_ref.copy_from_slice(r),
+            None => self.q_ref.copy_from_slice(q),
+        }
+        let mut limited = bx.clamp(q);
+        self.saturated.fill(false);
+        let mut res = self.evaluate(problem, target, q);
+        let mut iterations = 0;
+        while res.is_finite() && res >= eps_lim && iterations < MAX_ITERATIONS {
+            iterations += 1;
+            for i in 0..n {
+                self.secondary[i] = self.q_ref[i].max(bx.lo[i]).min(bx.hi[i]) - q[i];
+            }
+            // Saturation loop: at most n joints join S.
+            self.saturated.fill(false);
+            let mut best_alpha = -1.0;
+            let mut fitted = false;
+            for _ in 0..=n {
+                if !self.step_with_saturation(q, res) {
+                    break;
+                }
+                let (alpha, worst) = self.fitting_fraction(q, bx);
+                if alpha >= 1.0 {
+                    fitted = true;
+                    self.best.copy_from_slice(&self.dq);
+                    best_alpha = 1.0;
+                    break;
+                }
+                if alpha > best_alpha {
+                    best_alpha = alpha;
+                    for i in 0..n {
+                        self.best[i] = alpha * self.dq[i];
+                    }
+                }
+                let Some((j, lo)) = worst else { break };
+                self.saturated[j] = true;
+                self.at_lo[j] = lo;
+                self.sat_value[j] = if lo { bx.lo[j] } else { bx.hi[j] };
+            }
+            if best_alpha <= 0.0 {
+                break;
+            }
+            if !fitted {
+                limited.scaled = true;
+            }
+            let mut step2 = 0.0;
+            for i in 0..n {
+                q[i] += self.best[i];
+                step2 += self.best[i] * self.best[i];
+            }
+            limited = limited.union(bx.clamp(q));
+            for i in 0..n {
+                if self.saturated[i] {
+                    limited = limited.union(bx.side_flags(i, self.at_lo[i]));
+                }
+            }
+            res = self.evaluate(problem, target, q);
+            if step2.sqrt() <= 1e-15 * (1.0 + q.iter().map(|v| v * v).sum::<f64>().sqrt()) {
+                break;
+            }
+        }
+        Outcome { met: res < eps_lim, residual: res, limited, iterations }
+    }
+
+    /// The step of the current saturated set into `self.dq` (see the module docs); `false` when the
+    /// damped system cannot be solved.
+    fn step_with_saturation(&mut self, q: &[f64], res: f64) -> bool {
+        let (n, m) = (self.n, self.m);
+        // rhs = −ε − D δ_S − D_W d ; δ_S to the bound for saturated joints, d for free ones.
+        let mut rhs = [0.0; 6];
+        for a in 0..m {
+            rhs[a] = -self.eps[a];
+        }
+        for i in 0..n {
+            let delta = self.planned(i, q);
+            self.dq[i] = delta;
+            for a in 0..m {
+                rhs[a] -= self.d[a + m * i] * delta;
+            }
+        }
+        // A = D_W D_Wᵀ + λ² I (m × m, row-major in a fixed array).
+        let lambda2 = LAMBDA0_SQ + DAMPING_GAIN * res * res;
+        let mut a_mat = [0.0; 36];
+        for r in 0..m {
+            for c in 0..=r {
+                let mut s = 0.0;
+                for i in 0..n {
+                    if !self.saturated[i] {
+                        s += self.d[r + m * i] * self.d[c + m * i];
+                    }
+                }
+                a_mat[r * 6 + c] = s;
+                a_mat[c * 6 + r] = s;
+            }
+            a_mat[r * 6 + r] += lambda2;
+        }
+        if !cholesky_solve(&mut a_mat, m, &mut rhs) {
+            return false;
+        }
+        for i in 0..n {
+            if !self.saturated[i] {
+                let mut s = 0.0;
+                for a in 0..m {
+                    s += self.d[a + m * i] * rhs[a];
+                }
+                self.dq[i] += s;
+            }
+        }
+        self.dq.iter().all(|v| v.is_finite())
+    }
+
+    /// The planned displacement of joint `i` before the task correction: to its bound when
+    /// saturated, the secondary motion when free.
+    fn planned(&self, i: usize, q: &[f64]) -> f64 {
+        if self.saturated[i] { self.sat_value[i] - q[i] } else { self.secondary[i] }
+    }
+
+    /// The largest `α ∈ [0, 1]` with `lo ≤ q + α Δq ≤ hi` for the free joints, and the free joint
+    /// that limits it (with `true` for its lower side).
+    fn fitting_fraction(&self, q: &[f64], bx: &TickBox) -> (f64, Option<(usize, bool)>) {
+        let mut alpha = 1.0;
+        let mut worst = None;
+        for i in 0..self.n {
+            if self.saturated[i] {
+                continue;
+            }
+            let d = self.dq[i];
+            let target = q[i] + d;
+            let (limit, lo) = if target > bx.hi[i] {
+                (bx.hi[i], false)
+            } else if target < bx.lo[i] {
+                (bx.lo[i], true)
+            } else {
+                continue;
+            };
+            let a = ((limit - q[i]) / d).clamp(0.0, 1.0);
+            if worst.is_none() || a < alpha {
+                alpha = a;
+                worst = Some((i, lo));
+            }
+        }
+        (alpha, worst)
+    }
+}
+
+/// Solves `A x = b` in place for a symmetric positive definite `A` (m × m, row stride 6) by
+/// Cholesky; `false` when `A` is not positive definite.
+fn cholesky_solve(a: &mut [f64; 36], m: usize, b: &mut [f64; 6]) -> bool {
+    for j in 0..m {
+        let mut s = a[j * 6 + j];
+        for k in 0..j {
+            s -= a[j * 6 + k] * a[j * 6 + k];
+        }
+        if !(s > 0.0 && s.is_finite()) {
+            return false;
+        }
+        let l = s.sqrt();
+        a[j * 6 + j] = l;
+        for i in j + 1..m {
+            let mut s = a[i * 6 + j];
+            for k in 0..j {
+                s -= a[i * 6 + k] * a[j * 6 + k];
+            }
+            a[i * 6 + j] = s / l;
+        }
+    }
+    for i in 0..m {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i * 6 + k] * b[k];
+        }
+        b[i] = s / a[i * 6 + i];
+    }
+    for i in (0..m).rev() {
+        let mut s = b[i];
+        for k in i + 1..m {
+            s -= a[k * 6 + i] * b[k];
+        }
+        b[i] = s / a[i * 6 + i];
+    }
+    true
+}
