@@ -51,7 +51,7 @@ fn inspect(file: &Path, tip: Option<&str>) -> (String, usize) {
 /// The tip for `fk`: the shared README's tips for the vendor files (their trees have several leaves).
 fn tip_for(file: &Path) -> Option<&'static str> {
     match file.file_stem()?.to_str()? {
-        "panda" => Some("panda_hand_tcp"),
+        "panda" | "panda_collision" => Some("panda_hand_tcp"),
         "ur5" => Some("tool0"),
         "kinova_j2s6s200" => Some("j2s6s200_end_effector"),
         _ => None,
