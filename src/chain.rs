@@ -289,12 +289,18 @@ impl Chain {
     /// origin to the next joint's origin or the tip): the largest radius among the links rigidly
     /// attached between joint `k` and the next actuated joint.
     pub fn link_radius(&self, k: usize) -> Option<f64> {
-        let first = self.segments[k].joint + 1;
-        let last = self.segments.get(k + 1).map(|s| s.joint).unwrap_or(self.joints.len());
-        self.links[first..=last]
+        self.body_links(k)
             .iter()
             .filter_map(|l| l.collision_radius)
             .fold(None, |acc: Option<f64>, r| Some(acc.map_or(r, |a| a.max(r))))
+    }
+
+    /// The links of the body that moves with actuated joint `k`: the links rigidly attached between
+    /// joint `k` and the next actuated joint (up to the tip for the last one).
+    pub fn body_links(&self, k: usize) -> &[Link] {
+        let first = self.segments[k].joint + 1;
+        let last = self.segments.get(k + 1).map(|s| s.joint).unwrap_or(self.joints.len());
+        &self.links[first..=last]
     }
 
     /// Checks that `q` has one finite entry per degree of freedom.

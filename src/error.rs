@@ -68,6 +68,18 @@ pub enum Error {
         /// What.
         source: Box<Error>,
     },
+    /// A scene has obstacles but some links of the robot have no collision radius (their collision
+    /// geometry is absent, a mesh or a box) and no default radius was given.
+    #[error(
+        "no collision radius for link(s) {}: their collision geometry is absent or not a cylinder, capsule \
+         or sphere (meshes and boxes are not read), so the obstacles would be kept away from their axis \
+         only; set [robot] link_radius = <radius in m> in the scenario",
+        .links.join(", ")
+    )]
+    LinkRadius {
+        /// The links without a radius, one entry per body (`a+b` when a body holds several links).
+        links: Vec<String>,
+    },
     /// A file could not be read.
     #[error("{path}: {source}")]
     Io {

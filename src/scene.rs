@@ -170,8 +170,9 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Builds the scene for `chain`. `default_radius` [m] applies to links without a collision radius
-    /// (0 when absent); `avoid = false` keeps the obstacles (for clearance) but drops their constraints.
+    /// Builds the scene for `chain`. `default_radius` [m] applies to links without a collision radius;
+    /// with obstacles, a link without either is an [`Error::LinkRadius`] (without obstacles the radii
+    /// are unused and such links get 0). `avoid = false` keeps the obstacles (for clearance) but drops their constraints.
     pub fn build(
         specs: &[ObstacleSpec],
         chain: &Chain,
@@ -179,13 +180,20 @@ impl Scene {
         avoid: bool,
     ) -> Result<Self> {
         let n = chain.dof();
-        let radii: Vec<f64> =
-            (0..n).map(|k| chain.link_radius(k).or(default_radius).unwrap_or(0.0)).collect();
         if let Some(r) = default_radius {
             if !(r >= 0.0 && r.is_finite()) {
                 return Err(Error::parameter("robot.link_radius", r, "a finite radius >= 0 [m]"));
             }
         }
+        let missing: Vec<String> = (0..n)
+            .filter(|&k| chain.link_radius(k).is_none())
+            .map(|k| chain.body_links(k).iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join("+"))
+            .collect();
+        if !specs.is_empty() && default_radius.is_none() && !missing.is_empty() {
+            return Err(Error::LinkRadius { links: missing });
+        }
+        let radii: Vec<f64> =
+            (0..n).map(|k| chain.link_radius(k).or(default_radius).unwrap_or(0.0)).collect();
         let mut obstacles = Vec::with_capacity(specs.len());
         for (i, s) in specs.iter().enumerate() {
             let name = s.name.clone().unwrap_or_else(|| format!("obstacle{}", i + 1));

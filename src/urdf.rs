@@ -24,8 +24,8 @@
 //!   `[−π, π]` (see [`Joint::range`]).
 //! * Link data: [`Link::inertial`] comes from `<inertial>` (absent, or mass and inertia all zero, means
 //!   none); [`Link::collision_radius`] from the first `<collision>` whose geometry is a cylinder, a
-//!   capsule or a sphere (boxes and meshes are ignored). Link data is checked only for links on the
-//!   chain.
+//!   capsule or a sphere (boxes and meshes are ignored, so a scene with obstacles then needs a default
+//!   radius: [`crate::error::Error::LinkRadius`]). Link data is checked only for links on the chain.
 
 use std::collections::{HashMap, HashSet};
 use std::fmt;
