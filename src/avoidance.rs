@@ -129,6 +129,8 @@ pub struct ObstacleConstraint {
     base_quadric: Option<Quadric>,
     /// Euclidean: `d_p,k² = (r_b,k + r₀ + d_s)²` per listed link; `r₀`.
     dp2: Vec<f64>,
+    /// The number of links (`radii.len()`) the link indices were checked against.
+    dof: usize,
 }
 
 impl ObstacleConstraint {
@@ -252,6 +254,7 @@ impl ObstacleConstraint {
             quadric,
             base_quadric: None,
             dp2,
+            dof,
         };
         s.set_time(0.0);
         Ok(s)
@@ -366,6 +369,10 @@ pub fn segment_distance2<T: Scalar>(a: &Vec3<T>, b: &Vec3<T>, n0: &Vec3<f64>) ->
 impl Term for ObstacleConstraint {
     fn name(&self) -> &str {
         &self.name
+    }
+
+    fn dof(&self) -> Option<usize> {
+        Some(self.dof)
     }
 
     fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {

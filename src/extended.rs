@@ -62,7 +62,8 @@ impl Problem {
         self.chain.dof()
     }
 
-    /// Checks that the task has dimension `m ≤ n`.
+    /// Checks that the task has dimension `m ≤ n` and that every objective term built for a number of
+    /// joints ([`crate::objective::Term::dof`]) was built for `n`.
     pub fn validate(&self) -> crate::Result<()> {
         let (m, n) = (self.task.dim(), self.dof());
         if m > n {
@@ -71,6 +72,16 @@ impl Problem {
                 self.task.name(),
                 format!("a task of dimension <= {n} (the robot's degrees of freedom); this one has {m}"),
             ));
+        }
+        for wt in self.objective.terms() {
+            if let Some(got) = wt.term.dof().filter(|&d| d != n) {
+                return Err(crate::Error::Dimension {
+                    what: "per-joint values (one per degree of freedom of the robot)",
+                    expected: n,
+                    got,
+                }
+                .within(format!("objective term '{}'", wt.term.name())));
+            }
         }
         Ok(())
     }

@@ -68,3 +68,44 @@ fn nan_start_and_bad_settings_are_errors() {
     let e = Tracker::new(problem(), bad, path, 1e-3, &QA, None).unwrap_err();
     assert!(e.to_string().contains("eta"), "{e}");
 }
+
+#[test]
+fn per_joint_terms_of_the_wrong_length_are_refused() {
+    use elude::objective::{JointLimits, Posture};
+    let chain = || Chain::planar(&[0.5; 4], 0.05).unwrap();
+    let path = || Path::Fixed { point: [1.0, 0.5, 0.0], duration: 0.01 };
+    let with = |objective: Objective| Problem { chain: chain(), task: Task::Planar, objective };
+    let three = Chain::planar(&[0.5; 3], 0.05).unwrap();
+    for (name, objective) in [
+        (
+            "min_displacement",
+            Objective::new().with(1.0, MinDisplacement::new(vec![1.0; 3]).unwrap()).unwrap(),
+        ),
+        ("posture", Objective::new().with(1.0, Posture::new(vec![1.0; 5], vec![0.0; 5]).unwrap()).unwrap()),
+        (
+            "joint_limits",
+            Objective::new().with(1.0, JointLimits::new(&three, vec![1.0; 3]).unwrap()).unwrap(),
+        ),
+    ] {
+        let got = if name == "posture" { "5" } else { "3" };
+        let p = with(objective);
+        let e = p.validate().unwrap_err().to_string();
+        assert!(
+            e.contains(name) && e.contains("expected length 4") && e.contains(&format!("got {got}")),
+            "{e}"
+        );
+        let e = Solver::new(&p, Settings::default(), &QA).unwrap_err().to_string();
+        assert!(e.contains(name), "{e}");
+        let e = Tracker::new(p, Settings::default(), path(), 1e-3, &QA, None).unwrap_err().to_string();
+        assert!(e.contains(name), "{e}");
+    }
+    // The right lengths pass.
+    let ok = Objective::new()
+        .with(1.0, MinDisplacement::new(vec![1.0; 4]).unwrap())
+        .unwrap()
+        .with(1.0, Posture::new(vec![1.0; 4], QA.to_vec()).unwrap())
+        .unwrap()
+        .with(1.0, JointLimits::new(&chain(), vec![1.0; 4]).unwrap())
+        .unwrap();
+    assert!(with(ok).validate().is_ok());
+}

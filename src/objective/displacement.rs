@@ -15,7 +15,8 @@ pub struct MinDisplacement {
 }
 
 impl MinDisplacement {
-    /// With per-joint weights `μ` (one per degree of freedom, finite).
+    /// With per-joint weights `μ` (finite; one per degree of freedom, which
+    /// [`crate::extended::Problem::validate`] checks against the robot).
     pub fn new(mu: Vec<f64>) -> crate::Result<Self> {
         check_weights("mu", &mu, mu.len())?;
         Ok(MinDisplacement { mu })
@@ -34,6 +35,10 @@ impl MinDisplacement {
 impl Term for MinDisplacement {
     fn name(&self) -> &str {
         "min_displacement"
+    }
+
+    fn dof(&self) -> Option<usize> {
+        Some(self.mu.len())
     }
 
     fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {

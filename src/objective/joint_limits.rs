@@ -48,6 +48,10 @@ impl Term for JointLimits {
         "joint_limits"
     }
 
+    fn dof(&self) -> Option<usize> {
+        Some(self.weights.len())
+    }
+
     fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {
         self.quadratic().value(ctx)
     }

@@ -79,6 +79,13 @@ pub trait Term: Send + Sync + std::fmt::Debug {
     /// The term's value `φᵢ(q)` (unweighted).
     fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T;
 
+    /// The number of joints the term was built for (the length of its per-joint weights or vectors),
+    /// checked against the robot by [`crate::extended::Problem::validate`]; `None` (the default) for a
+    /// term that suits any robot.
+    fn dof(&self) -> Option<usize> {
+        None
+    }
+
     /// Called once per path sample before the solve, e.g. to update moving obstacles to time `t`.
     fn begin_sample(&mut self, _sample: &SampleInfo<'_>) {}
 
@@ -117,6 +124,8 @@ pub trait DynTerm: Send + Sync + std::fmt::Debug {
     fn value_dual(&self, ctx: &TermContext<'_, Dual64>) -> Dual64;
     /// The value on hyper-duals (first and mixed second derivatives).
     fn value_hyper(&self, ctx: &TermContext<'_, HyperDual64>) -> HyperDual64;
+    /// See [`Term::dof`].
+    fn dof(&self) -> Option<usize>;
     /// See [`Term::begin_sample`].
     fn begin_sample(&mut self, sample: &SampleInfo<'_>);
     /// See [`Term::check`].
@@ -145,6 +154,9 @@ impl<X: Term> DynTerm for X {
     }
     fn value_hyper(&self, ctx: &TermContext<'_, HyperDual64>) -> HyperDual64 {
         self.value(ctx)
+    }
+    fn dof(&self) -> Option<usize> {
+        Term::dof(self)
     }
     fn begin_sample(&mut self, sample: &SampleInfo<'_>) {
         Term::begin_sample(self, sample)

@@ -31,6 +31,10 @@ impl Term for Posture {
         "posture"
     }
 
+    fn dof(&self) -> Option<usize> {
+        Some(self.rest.len())
+    }
+
     fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {
         self.quadratic().value(ctx)
     }
