@@ -60,13 +60,15 @@ pub enum Error {
         /// The valid names, comma separated.
         valid: String,
     },
-    /// An error with the place it happened (`obstacles[0] (circle).shape`).
-    #[error("{context}: {source}")]
+    /// An error with the place it happened (`obstacles[0] (circle).shape`). The message includes the
+    /// inner error's, so it is not also given as [`std::error::Error::source`] (printers that follow
+    /// the source chain, such as anyhow's `{:#}`, would repeat it).
+    #[error("{context}: {error}")]
     Context {
         /// Where.
         context: String,
         /// What.
-        source: Box<Error>,
+        error: Box<Error>,
     },
     /// A scene has obstacles but some links of the robot have no collision radius (their collision
     /// geometry is absent, a mesh or a box) and no default radius was given.
@@ -80,20 +82,21 @@ pub enum Error {
         /// The links without a radius, one entry per body (`a+b` when a body holds several links).
         links: Vec<String>,
     },
-    /// A file could not be read.
-    #[error("{path}: {source}")]
+    /// A file could not be read. The message includes the operating system's, so it is not also
+    /// given as [`std::error::Error::source`].
+    #[error("cannot read {}: {error}", .path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
 impl Error {
     /// Wraps the error with the place it happened.
     pub fn within(self, context: impl Into<String>) -> Self {
-        Error::Context { context: context.into(), source: Box::new(self) }
+        Error::Context { context: context.into(), error: Box::new(self) }
     }
 }
 

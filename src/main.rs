@@ -93,13 +93,7 @@ fn real_main() -> Result<()> {
         Command::Suite { out, only } => run_suite(&out, &only),
         Command::Run { file, variant, out } => run_file(&file, variant.as_deref(), out),
         Command::Inspect { file, root, tip } => {
-            let text = fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
-            let report = elude::urdf::inspect_str(
-                &text,
-                &file.display().to_string(),
-                root.as_deref(),
-                tip.as_deref(),
-            )?;
+            let report = elude::urdf::inspect_file(&file, root.as_deref(), tip.as_deref())?;
             println!("{report}");
             Ok(())
         }
@@ -154,7 +148,10 @@ fn run_accuracy(out: &Path) -> Result<()> {
 
 fn run_file(file: &str, variant: Option<&str>, out: Option<PathBuf>) -> Result<()> {
     let path = Path::new(file);
-    let sf = if path.exists() { ScenarioFile::load(path)? } else { suite::builtin(file)? };
+    // A name with an extension or a folder is a file even when it does not exist (the error then
+    // names the file); a bare name that is not a file is a built-in scenario.
+    let is_file = path.exists() || path.extension().is_some() || path.components().count() > 1;
+    let sf = if is_file { ScenarioFile::load(path)? } else { suite::builtin(file)? };
     let variants: Vec<Option<String>> = match variant {
         Some(v) => vec![Some(v.to_string())],
         None if sf.variant_names().is_empty() => vec![None],

@@ -3,9 +3,11 @@
 //! `--variant`, and the table's columns left unexplained.
 
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use elude::scenario::ScenarioFile;
 
+const BIN: &str = env!("CARGO_BIN_EXE_elude");
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 /// A scenario on `tests/data/mesh_arm.urdf` (meshes on link1 and link3, a cylinder on link2) with
@@ -83,5 +85,38 @@ fn the_shared_panda_without_link_radius_is_refused() {
         let primitives = without.replace("panda.urdf", "panda_collision.urdf");
         let built = build(&primitives, &data_dir(), Some("avoid")).expect("panda_collision.urdf");
         assert!(built.scene.radii().iter().all(|&r| r > 0.0), "{:?}", built.scene.radii());
+    }
+}
+
+/// A fresh, empty folder under the target's temporary directory.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("user_defects").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn elude(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(BIN).current_dir(cwd).args(args).output().unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn a_missing_file_is_reported_once_with_its_path() {
+    let dir = scratch("missing");
+    let os = std::fs::read(dir.join("missing")).unwrap_err().to_string();
+    for args in [
+        &["run", "missing.toml"][..],
+        &["inspect", "missing.urdf"],
+        &["fk", "missing.urdf", "--tip", "x", "--q", "0"],
+    ] {
+        let out = elude(&dir, args);
+        let err = text(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(err.contains(args[1]), "{args:?}: the message names the file: {err}");
+        assert_eq!(err.matches(&os).count(), 1, "{args:?}: the reason once: {err}");
     }
 }
