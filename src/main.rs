@@ -68,8 +68,8 @@ enum Command {
         /// Root link (default: the tree's root).
         #[arg(long)]
         root: Option<String>,
-        /// Joint values, comma separated [rad or m].
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        /// Joint values, comma separated, spaces allowed [rad or m]: --q 0,0.1 or --q "0, 0.1".
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = joint_value)]
         q: Vec<f64>,
     },
     /// Measure the pseudo-distance margins against exact distances (table, accuracy.json, figures).
@@ -105,6 +105,17 @@ fn real_main() -> Result<()> {
         }
         Command::Accuracy { out } => run_accuracy(&out),
     }
+}
+
+/// One value of `fk --q`: a number, with spaces allowed around it (`--q "0, 0.1, -0.2"`).
+fn joint_value(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    t.parse().map_err(|_| {
+        format!(
+            "'{t}' is not a number; give one joint value per joint [rad or m], comma separated, \
+             e.g. --q \"0, 0.1, -0.2\""
+        )
+    })
 }
 
 fn run_suite(out: &Path, only: &[String]) -> Result<()> {

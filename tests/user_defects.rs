@@ -120,3 +120,19 @@ fn a_missing_file_is_reported_once_with_its_path() {
         assert_eq!(err.matches(&os).count(), 1, "{args:?}: the reason once: {err}");
     }
 }
+
+#[test]
+fn fk_accepts_spaces_around_the_commas() {
+    let urdf = Path::new(ROOT).join("robots/planar_4r.urdf");
+    let urdf = urdf.to_str().unwrap();
+    let fk = |q: &str| elude(Path::new(ROOT), &["fk", urdf, "--tip", "tip", "--q", q]);
+    let tight = fk("0,0.1,-0.2,0.3");
+    let spaced = fk(" 0, 0.1 , -0.2,  0.3 ");
+    assert!(tight.status.success() && spaced.status.success(), "{}", text(&spaced.stderr));
+    assert_eq!(tight.stdout, spaced.stdout);
+
+    let bad = fk("0, 0.1, zero, 0.3");
+    let err = text(&bad.stderr);
+    assert!(!bad.status.success());
+    assert!(err.contains("'zero' is not a number") && err.contains("comma separated"), "{err}");
+}
