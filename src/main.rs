@@ -43,7 +43,9 @@ enum Command {
         /// Variant to run (default: every variant, or the base document when it has none).
         #[arg(long)]
         variant: Option<String>,
-        /// Output folder (default: elude-out/<scenario>[/<variant>]).
+        /// Output folder (default: elude-out/<scenario>). A scenario with variants writes each variant's
+        /// outputs to <out>/<variant>/ (also when one is chosen with --variant); a scenario without
+        /// variants writes them to <out>/ itself.
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -168,17 +170,21 @@ fn run_file(file: &str, variant: Option<&str>, out: Option<PathBuf>) -> Result<(
         None if sf.variant_names().is_empty() => vec![None],
         None => sf.variant_names().into_iter().map(|s| Some(s.to_string())).collect(),
     };
+    // Variants always get their own folder, so that --variant writes where a full run would.
+    let base = out.unwrap_or_else(|| PathBuf::from("elude-out").join(&sf.name));
     let mut rows = vec![];
     for v in &variants {
-        let dir = match (&out, v) {
-            (Some(o), _) if variants.len() == 1 => o.clone(),
-            (Some(o), Some(v)) => o.join(v),
-            (None, Some(v)) => PathBuf::from("elude-out").join(&sf.name).join(v),
-            (_, None) => PathBuf::from("elude-out").join(&sf.name),
+        let dir = match v {
+            Some(v) => base.join(v),
+            None => base.clone(),
         };
         rows.push(run_one(&sf, v.as_deref(), &dir)?.summary);
     }
     print_table(&rows);
+    match variants.first() {
+        Some(Some(_)) => println!("outputs under {}/<variant>/", base.display()),
+        _ => println!("outputs under {}/", base.display()),
+    }
     Ok(())
 }
 

@@ -136,3 +136,65 @@ fn fk_accepts_spaces_around_the_commas() {
     assert!(!bad.status.success());
     assert!(err.contains("'zero' is not a number") && err.contains("comma separated"), "{err}");
 }
+
+/// A quick scenario on the planar 4R (10 samples), with variants `fast` and `newton` or none.
+fn quick_scenario(dir: &Path, variants: bool) -> PathBuf {
+    let mut t = String::from(
+        r#"
+name = "quick"
+dt = 0.001
+q0 = [0.0, 0.3, 0.8682793757156588, 1.6465052572677625]
+[robot]
+builtin = "planar_4r"
+[task]
+kind = "planar"
+[path]
+kind = "fixed"
+point = [0.7, 0.7683098861837907]
+duration = 0.01
+[[objective]]
+kind = "min_displacement"
+"#,
+    );
+    if variants {
+        t.push_str("[variants.fast]\nsolver = { rule = \"inversion_free\" }\n[variants.newton]\n");
+    }
+    let file = dir.join(if variants { "quick_variants.toml" } else { "quick.toml" });
+    std::fs::write(&file, t).unwrap();
+    file
+}
+
+fn run_ok(dir: &Path, args: &[&str]) -> String {
+    let out = elude(dir, args);
+    assert!(out.status.success(), "{args:?}: {}", text(&out.stderr));
+    text(&out.stdout)
+}
+
+#[test]
+fn out_folder_has_one_subfolder_per_variant_with_or_without_variant() {
+    let dir = scratch("out");
+    let with = quick_scenario(&dir, true);
+    let with = with.to_str().unwrap();
+
+    run_ok(&dir, &["run", with, "--out", "one", "--variant", "fast"]);
+    assert!(dir.join("one/fast/summary.json").is_file());
+    assert!(!dir.join("one/summary.json").exists(), "--variant writes where the full run would");
+
+    run_ok(&dir, &["run", with, "--out", "all"]);
+    for v in ["fast", "newton"] {
+        assert!(dir.join("all").join(v).join("summary.json").is_file(), "{v}");
+    }
+    assert!(!dir.join("all/summary.json").exists());
+
+    // A scenario without variants writes into the folder itself.
+    let without = quick_scenario(&dir, false);
+    run_ok(&dir, &["run", without.to_str().unwrap(), "--out", "plain"]);
+    assert!(dir.join("plain/summary.json").is_file());
+
+    // The default folder follows the same rule.
+    run_ok(&dir, &["run", with, "--variant", "newton"]);
+    assert!(dir.join("elude-out/quick/newton/summary.json").is_file());
+
+    let help = text(&elude(&dir, &["run", "--help"]).stdout);
+    assert!(help.contains("<out>/<variant>/"), "{help}");
+}
