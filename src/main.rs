@@ -139,10 +139,6 @@ fn run_suite(out: &Path, only: &[String]) -> Result<()> {
         }
     }
     print_table(&rows);
-    println!(
-        "\nclear_min: smallest exact clearance [m] (negative: collision); gap_max: largest shortfall [m] of the\n\
-         exact clearance below what the satisfied constraints promise (positive: the pseudo-distance over-promised)"
-    );
     println!("outputs under {}/<scenario>/<variant>/", out.display());
     Ok(())
 }
@@ -214,21 +210,31 @@ fn opt(v: Option<f64>, prec: usize) -> String {
     v.map_or("-".into(), |v| format!("{v:.prec$}"))
 }
 
-fn print_table(rows: &[Summary]) {
-    println!(
-        "{:<32} {:<15} {:>7} {:>6} {:>7} {:>6} {:>11} {:>10} {:>10} {:>9} {:>11}",
-        "scenario",
-        "variant",
-        "samples",
-        "it.max",
-        "it.mean",
-        "N_max",
-        "ee_err_max",
-        "clear_min",
+/// What the columns of [`print_table`] mean, one `(heading, explanation)` per column after `variant`.
+const COLUMNS: &[(&str, &str)] = &[
+    ("samples", "solved path samples"),
+    ("it.max", "largest number of corrections at one sample"),
+    ("it.mean", "mean number of corrections per sample"),
+    ("N_max", "samples that stopped at the iteration limit n_max"),
+    ("ee_err_max", "largest end-effector position error [m]"),
+    ("clear_min", "smallest exact clearance [m] between the arm and the obstacles (negative: collision)"),
+    (
         "gap_max",
-        "us/sample",
-        "repeat_rad"
-    );
+        "largest shortfall [m] of the exact clearance below what the satisfied constraints promise \
+         (positive: the pseudo-distance over-promised)",
+    ),
+    ("us/sample", "median wall time of a sample's solve [us]"),
+    ("repeat_rad", "closed paths: largest joint difference between the last two laps [rad]"),
+];
+
+/// Prints one row per run, then what each column means ("-": does not apply to the run).
+fn print_table(rows: &[Summary]) {
+    let widths = [7, 6, 7, 6, 11, 10, 10, 9, 11];
+    let mut header = format!("{:<32} {:<15}", "scenario", "variant");
+    for ((heading, _), w) in COLUMNS.iter().zip(widths) {
+        header.push_str(&format!(" {heading:>w$}"));
+    }
+    println!("{header}");
     for s in rows {
         println!(
             "{:<32} {:<15} {:>7} {:>6} {:>7.3} {:>6} {:>11.3e} {:>10} {:>10} {:>9.2} {:>11}",
@@ -244,5 +250,9 @@ fn print_table(rows: &[Summary]) {
             s.time_per_sample_median_us,
             s.repeatability_rad.map_or("-".into(), |r| format!("{r:.2e}")),
         );
+    }
+    println!("\ncolumns (-: does not apply to the run):");
+    for (heading, meaning) in COLUMNS {
+        println!("  {heading:<11} {meaning}");
     }
 }

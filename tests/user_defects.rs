@@ -198,3 +198,19 @@ fn out_folder_has_one_subfolder_per_variant_with_or_without_variant() {
     let help = text(&elude(&dir, &["run", "--help"]).stdout);
     assert!(help.contains("<out>/<variant>/"), "{help}");
 }
+
+#[test]
+fn every_table_explains_its_columns() {
+    let dir = scratch("table");
+    let file = quick_scenario(&dir, false);
+    let stdout = run_ok(&dir, &["run", file.to_str().unwrap(), "--out", "o"]);
+    let header = stdout.lines().find(|l| l.starts_with("scenario")).expect("a table header");
+    let legend: Vec<&str> = stdout.lines().map(str::trim_start).collect();
+    for heading in header.split_whitespace().skip(2) {
+        assert!(
+            legend.iter().any(|l| l.starts_with(heading) && l.len() > heading.len() + 10),
+            "column '{heading}' is not explained in\n{stdout}"
+        );
+    }
+    assert!(stdout.contains("gap_max") && stdout.contains("over-promised"), "{stdout}");
+}
