@@ -205,7 +205,8 @@ pub struct RobotSpec {
     pub tip: Option<String>,
     /// Link lengths [m] of a planar built-in (overrides the default 0.5 m links).
     pub lengths: Option<Vec<f64>>,
-    /// Collision radius r_b [m] of links that have none in their description.
+    /// Collision radius r_b [m] of links that have none in their description (URDF mesh or box
+    /// geometry); required when such links meet obstacles.
     pub link_radius: Option<f64>,
     /// Joints locked at a value [rad or m].
     #[serde(default)]
