@@ -132,6 +132,8 @@ pub struct ObstacleConstraint {
     /// The index of this constraint's obstacle among the poses measured at run time
     /// ([`SampleInfo::obstacles`]), if any.
     obstacle: Option<usize>,
+    /// The number of links (`radii.len()`) the link indices were checked against.
+    dof: usize,
 }
 
 impl ObstacleConstraint {
@@ -256,6 +258,7 @@ impl ObstacleConstraint {
             base_quadric: None,
             dp2,
             obstacle: None,
+            dof,
         };
         s.set_time(0.0);
         Ok(s)
@@ -397,6 +400,10 @@ pub fn segment_distance2<T: Scalar>(a: &Vec3<T>, b: &Vec3<T>, n0: &Vec3<f64>) ->
 impl Term for ObstacleConstraint {
     fn name(&self) -> &str {
         &self.name
+    }
+
+    fn dof(&self) -> Option<usize> {
+        Some(self.dof)
     }
 
     fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {

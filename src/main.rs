@@ -43,7 +43,9 @@ enum Command {
         /// Variant to run (default: every variant, or the base document when it has none).
         #[arg(long)]
         variant: Option<String>,
-        /// Output folder (default: elude-out/<scenario>[/<variant>]).
+        /// Output folder (default: elude-out/<scenario>). A scenario with variants writes each variant's
+        /// outputs to <out>/<variant>/ (also when one is chosen with --variant); a scenario without
+        /// variants writes them to <out>/ itself.
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -68,8 +70,8 @@ enum Command {
         /// Root link (default: the tree's root).
         #[arg(long)]
         root: Option<String>,
-        /// Joint values, comma separated [rad or m].
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        /// Joint values, comma separated, spaces allowed [rad or m]: --q 0,0.1 or --q "0, 0.1".
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = joint_value)]
         q: Vec<f64>,
     },
     /// Measure the pseudo-distance margins against exact distances (table, accuracy.json, figures).
@@ -93,13 +95,7 @@ fn real_main() -> Result<()> {
         Command::Suite { out, only } => run_suite(&out, &only),
         Command::Run { file, variant, out } => run_file(&file, variant.as_deref(), out),
         Command::Inspect { file, root, tip } => {
-            let text = fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
-            let report = elude::urdf::inspect_str(
-                &text,
-                &file.display().to_string(),
-                root.as_deref(),
-                tip.as_deref(),
-            )?;
+            let report = elude::urdf::inspect_file(&file, root.as_deref(), tip.as_deref())?;
             println!("{report}");
             Ok(())
         }
@@ -111,6 +107,17 @@ fn real_main() -> Result<()> {
         }
         Command::Accuracy { out } => run_accuracy(&out),
     }
+}
+
+/// One value of `fk --q`: a number, with spaces allowed around it (`--q "0, 0.1, -0.2"`).
+fn joint_value(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    t.parse().map_err(|_| {
+        format!(
+            "'{t}' is not a number; give one joint value per joint [rad or m], comma separated, \
+             e.g. --q \"0, 0.1, -0.2\""
+        )
+    })
 }
 
 fn run_suite(out: &Path, only: &[String]) -> Result<()> {
@@ -132,11 +139,6 @@ fn run_suite(out: &Path, only: &[String]) -> Result<()> {
         }
     }
     print_table(&rows);
-    println!(
-        "\nclear_min: smallest exact clearance [m] (negative: collision); gap_max: largest shortfall [m] of the\n\
-         exact clearance below what the satisfied constraints promise (positive: the pseudo-distance over-promised);\n\
-         qd/v_max: largest joint speed over its velocity limit (! above 1); limited: samples where a joint limit acted"
-    );
     println!("outputs under {}/<scenario>/<variant>/", out.display());
     Ok(())
 }
@@ -155,23 +157,30 @@ fn run_accuracy(out: &Path) -> Result<()> {
 
 fn run_file(file: &str, variant: Option<&str>, out: Option<PathBuf>) -> Result<()> {
     let path = Path::new(file);
-    let sf = if path.exists() { ScenarioFile::load(path)? } else { suite::builtin(file)? };
+    // A name with an extension or a folder is a file even when it does not exist (the error then
+    // names the file); a bare name that is not a file is a built-in scenario.
+    let is_file = path.exists() || path.extension().is_some() || path.components().count() > 1;
+    let sf = if is_file { ScenarioFile::load(path)? } else { suite::builtin(file)? };
     let variants: Vec<Option<String>> = match variant {
         Some(v) => vec![Some(v.to_string())],
         None if sf.variant_names().is_empty() => vec![None],
         None => sf.variant_names().into_iter().map(|s| Some(s.to_string())).collect(),
     };
+    // Variants always get their own folder, so that --variant writes where a full run would.
+    let base = out.unwrap_or_else(|| PathBuf::from("elude-out").join(&sf.name));
     let mut rows = vec![];
     for v in &variants {
-        let dir = match (&out, v) {
-            (Some(o), _) if variants.len() == 1 => o.clone(),
-            (Some(o), Some(v)) => o.join(v),
-            (None, Some(v)) => PathBuf::from("elude-out").join(&sf.name).join(v),
-            (_, None) => PathBuf::from("elude-out").join(&sf.name),
+        let dir = match v {
+            Some(v) => base.join(v),
+            None => base.clone(),
         };
         rows.push(run_one(&sf, v.as_deref(), &dir)?.summary);
     }
     print_table(&rows);
+    match variants.first() {
+        Some(Some(_)) => println!("outputs under {}/<variant>/", base.display()),
+        _ => println!("outputs under {}/", base.display()),
+    }
     Ok(())
 }
 
@@ -228,23 +237,33 @@ fn opt(v: Option<f64>, prec: usize) -> String {
     v.map_or("-".into(), |v| format!("{v:.prec$}"))
 }
 
-fn print_table(rows: &[Summary]) {
-    println!(
-        "{:<32} {:<15} {:>7} {:>6} {:>7} {:>6} {:>11} {:>10} {:>10} {:>9} {:>11} {:>8} {:>7}",
-        "scenario",
-        "variant",
-        "samples",
-        "it.max",
-        "it.mean",
-        "N_max",
-        "ee_err_max",
-        "clear_min",
+/// What the columns of [`print_table`] mean, one `(heading, explanation)` per column after `variant`.
+const COLUMNS: &[(&str, &str)] = &[
+    ("samples", "solved path samples"),
+    ("it.max", "largest number of corrections at one sample"),
+    ("it.mean", "mean number of corrections per sample"),
+    ("N_max", "samples that stopped at the iteration limit n_max"),
+    ("ee_err_max", "largest end-effector position error [m]"),
+    ("clear_min", "smallest exact clearance [m] between the arm and the obstacles (negative: collision)"),
+    (
         "gap_max",
-        "us/sample",
-        "repeat_rad",
-        "qd/v_max",
-        "limited"
-    );
+        "largest shortfall [m] of the exact clearance below what the satisfied constraints promise \
+         (positive: the pseudo-distance over-promised)",
+    ),
+    ("us/sample", "median wall time of a sample's solve [us]"),
+    ("repeat_rad", "closed paths: largest joint difference between the last two laps [rad]"),
+    ("qd/v_max", "largest joint speed over its velocity limit (! above 1: a limit was broken)"),
+    ("limited", "samples where a joint limit acted (held a joint or scaled the task)"),
+];
+
+/// Prints one row per run, then what each column means ("-": does not apply to the run).
+fn print_table(rows: &[Summary]) {
+    let widths = [7, 6, 7, 6, 11, 10, 10, 9, 11, 8, 7];
+    let mut header = format!("{:<32} {:<15}", "scenario", "variant");
+    for ((heading, _), w) in COLUMNS.iter().zip(widths) {
+        header.push_str(&format!(" {heading:>w$}"));
+    }
+    println!("{header}");
     for s in rows {
         println!(
             "{:<32} {:<15} {:>7} {:>6} {:>7.3} {:>6} {:>11.3e} {:>10} {:>10} {:>9.2} {:>11} {:>8} {:>7}",
@@ -262,5 +281,9 @@ fn print_table(rows: &[Summary]) {
             format!("{:.2}{}", s.qdot_ratio_max, if s.qdot_ratio_max > 1.0 { "!" } else { "" }),
             s.limited_samples.any,
         );
+    }
+    println!("\ncolumns (-: does not apply to the run):");
+    for (heading, meaning) in COLUMNS {
+        println!("  {heading:<11} {meaning}");
     }
 }

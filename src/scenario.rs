@@ -100,7 +100,7 @@ impl ScenarioFile {
 
     /// Reads a scenario file.
     pub fn load(path: &FsPath) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io { path: path.into(), error })?;
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario");
         Self::parse(&text, stem, path.parent())
     }
@@ -213,7 +213,8 @@ pub struct RobotSpec {
     pub tip: Option<String>,
     /// Link lengths [m] of a planar built-in (overrides the default 0.5 m links).
     pub lengths: Option<Vec<f64>>,
-    /// Collision radius r_b [m] of links that have none in their description.
+    /// Collision radius r_b [m] of links that have none in their description (URDF mesh or box
+    /// geometry); required when such links meet obstacles.
     pub link_radius: Option<f64>,
     /// Joints locked at a value [rad or m].
     #[serde(default)]

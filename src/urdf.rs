@@ -24,8 +24,8 @@
 //!   `[−π, π]` (see [`Joint::range`]).
 //! * Link data: [`Link::inertial`] comes from `<inertial>` (absent, or mass and inertia all zero, means
 //!   none); [`Link::collision_radius`] from the first `<collision>` whose geometry is a cylinder, a
-//!   capsule or a sphere (boxes and meshes are ignored). Link data is checked only for links on the
-//!   chain.
+//!   capsule or a sphere (boxes and meshes are ignored, so a scene with obstacles then needs a default
+//!   radius: [`crate::error::Error::LinkRadius`]). Link data is checked only for links on the chain.
 
 use std::collections::{HashMap, HashSet};
 use std::fmt;
@@ -104,7 +104,7 @@ pub fn fk_json(chain: &Chain, q: &[f64]) -> Result<serde_json::Value> {
 }
 
 fn read(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+    std::fs::read_to_string(path).map_err(|error| Error::Io { path: path.to_path_buf(), error })
 }
 
 fn file_label(path: &Path) -> String {
