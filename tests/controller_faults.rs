@@ -64,7 +64,11 @@ impl Rig {
         for (i, q) in self.c.q().iter().enumerate() {
             assert!(q.is_finite(), "tick {}: q[{i}] = {q}", t.k);
             assert!(*q >= b.lower[i] && *q <= b.upper[i], "tick {}: q[{i}] = {q}", t.k);
-            assert!((q - self.q_prev[i]).abs() <= b.velocity[i] * dt * (1.0 + 1e-12), "tick {}: joint {i}", t.k);
+            assert!(
+                (q - self.q_prev[i]).abs() <= b.velocity[i] * dt * (1.0 + 1e-12),
+                "tick {}: joint {i}",
+                t.k
+            );
         }
         assert!(t.error.position.is_finite() && t.error.orientation.is_finite());
         self.q_prev.copy_from_slice(self.c.q());

@@ -458,8 +458,10 @@ impl Controller {
         }
     }
 
-    /// Records the root estimate and offset of tick `k`'s command (an unlimited converged solution)
-    /// for the extrapolated warm starts; any other outcome clears the history.
+    /// Records the root estimate of tick `k`'s converged solution `q_solve` and the offset of the
+    /// command from it (`e_k = q_k − r_k`: tolerance-sized for an unlimited command, the limits'
+    /// correction for a limited one) for the extrapolated warm starts; a tick without a converged
+    /// solution clears the history.
     fn record_root(&mut self, k: usize, usable: bool) {
         if self.solver.settings().warm_start.history() == 0 {
             return;
@@ -470,7 +472,7 @@ impl Controller {
         }
         let n = self.q.len();
         let at = k % ROOTS * n..(k % ROOTS + 1) * n;
-        self.solver.root_estimate(&self.q, &mut self.roots[at.clone()]);
+        self.solver.root_estimate(&self.q_solve, &mut self.roots[at.clone()]);
         for ((e, q), r) in self.offsets[at.clone()].iter_mut().zip(&self.q).zip(&self.roots[at]) {
             *e = q - r;
         }
@@ -522,7 +524,7 @@ impl Controller {
                 limited.acceleration = true;
             }
         }
-        self.record_root(k, unlimited && solved);
+        self.record_root(k, solved);
         for i in 0..self.q.len() {
             self.qd[i] = (self.q[i] - self.q_prev[i]) / self.dt;
         }

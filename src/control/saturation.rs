@@ -21,10 +21,12 @@
 //! target, large far from it or at a singularity, so an unreachable target is approached in a
 //! damped way). If `q + Δq` leaves the box, the free joint that leaves it first joins `S` and the step
 //! is recomputed; when no free set makes the whole step fit, the largest fitting fraction `α Δq` of
-//! the best set is taken (the task is scaled: the tip lags and catches up on later ticks). The task
+//! the best set is taken (the task is scaled: the tip lags and catches up on later ticks; the tick's
+//! iterations end there). The task
 //! keeps priority over the secondary motion: `D_W d` is removed from the task directions, so the
 //! saturation limits the optimisation motion first. The iteration stops when `‖ε‖₂ < ε_lim`, when
-//! the step vanishes, or after [`MAX_ITERATIONS`]; every iterate lies in the box. Cost per
+//! the step vanishes or contracts `‖ε‖₂` by less than half (the free joints cannot do the task this
+//! tick), or after [`MAX_ITERATIONS`]; every iterate lies in the box. Cost per
 //! iteration: one forward pass with frame derivatives (`O(n²)`) and at most `n + 1` Cholesky
 //! factorisations of an m × m matrix; nothing is allocated.
 
@@ -37,6 +39,9 @@ use super::limits::{Limited, TickBox};
 
 /// Gauss–Newton iterations per tick at most.
 pub const MAX_ITERATIONS: usize = 20;
+
+/// An iteration that leaves `‖ε‖₂` above this fraction of its value ends the tick's iterations.
+const POOR_CONTRACTION: f64 = 0.5;
 
 /// Base damping λ₀² of the least-squares step.
 const LAMBDA0_SQ: f64 = 1e-10;
@@ -190,8 +195,16 @@ impl Saturation {
                     limited = limited.union(bx.side_flags(i, self.at_lo[i]));
                 }
             }
+            let before = res;
             res = self.evaluate(problem, target, q);
-            if step2.sqrt() <= 1e-15 * (1.0 + q.iter().map(|v| v * v).sum::<f64>().sqrt()) {
+            // Gauss–Newton on a well-posed free set contracts fast; a poor contraction means the
+            // free joints cannot do the task this tick (too few of them, or at a singularity).
+            if res > POOR_CONTRACTION * before {
+                break;
+            }
+            // A scaled step ends at the box in the direction the task needs: further iterations
+            // would gain little this tick (the tip lags, and catches up on the next ones).
+            if !fitted || step2.sqrt() <= 1e-15 * (1.0 + q.iter().map(|v| v * v).sum::<f64>().sqrt()) {
                 break;
             }
         }

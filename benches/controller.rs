@@ -1,0 +1,141 @@
+//! Criterion benchmarks of the per-tick controller with hard limits enforced
+//! ([`elude::control::Controller::step`]), and its tail latencies.
+//!
+//! `controller/<arm>/10`: 6-D pose on `arm7` and the Panda along the circle of the arm benchmarks
+//! (`common::arm_path`, driven lap after lap: the circle is closed, so the loop never restarts),
+//! the 10 superquadric obstacles of `common::arm_obstacles` registered as sensed obstacles (their
+//! poses set through `set_obstacle_pose` every tick, as a loop with a tracker would), limits enforced
+//! (URDF position and velocity limits), fast settings (Jacobian reuse and the quadratic warm start).
+//!
+//! After criterion's measurement, each arm runs 100 000 further ticks timed one by one and prints
+//! p50, p99, p99.9 and max [µs] (criterion reports the median of batches, not the tail of single
+//! ticks), with the statuses and limits seen. The Panda reads `../shared/robots/panda.urdf` and is
+//! skipped, with a message, when it is absent.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use elude::control::{Controller, ControllerSettings, LimitSettings};
+use elude::extended::Problem;
+use elude::objective::{MinDisplacement, Objective};
+use elude::obstacle::motion::Pose;
+use elude::solver::{JacobianPolicy, Settings, Status, WarmStart};
+use elude::task::{Target, Task};
+
+mod common;
+use common::Arm;
+
+/// A controller, its targets (one lap) and the obstacle poses.
+struct Loop {
+    c: Controller,
+    targets: Vec<Target>,
+    poses: Vec<Pose>,
+    k: usize,
+}
+
+impl Loop {
+    fn new(arm: Arm, obstacles: usize) -> Option<Loop> {
+        let chain = arm.chain()?;
+        let q0 = arm.q0();
+        let n = chain.dof();
+        let mut objective = Objective::new().with(1.0, MinDisplacement::new(vec![1.0; n]).unwrap()).unwrap();
+        let list = common::arm_obstacles(&chain, &q0, obstacles, common::ARM_PENALTY);
+        let poses: Vec<Pose> = list.iter().map(|o| *o.pose()).collect();
+        for (i, o) in list.into_iter().enumerate() {
+            objective.push(1e-4, Box::new(o.for_obstacle(i))).unwrap();
+        }
+        let (p0, r0) = common::tip(&chain, &q0);
+        let path = common::arm_path(&p0);
+        let samples = path.samples(common::ARM_DT);
+        let targets = (1..=samples)
+            .map(|k| Target { position: path.position(k, common::ARM_DT), rotation: r0 })
+            .collect();
+        let settings = Settings {
+            jacobian: JacobianPolicy::Reuse,
+            warm_start: WarmStart::Quadratic,
+            ..Settings::default()
+        };
+        let problem = Problem { chain, task: Task::Pose, objective };
+        let c = Controller::new(
+            problem,
+            ControllerSettings::new(settings, LimitSettings::default(), common::ARM_DT),
+            &q0,
+        )
+        .unwrap()
+        .with_obstacles(poses.iter().enumerate().map(|(i, p)| (format!("box{i}"), *p)));
+        Some(Loop { c, targets, poses, k: 0 })
+    }
+
+    fn tick(&mut self) -> elude::control::Tick {
+        for (i, p) in self.poses.iter().enumerate() {
+            self.c.set_obstacle_pose(i, p, None).unwrap();
+        }
+        let t = self.c.step(&self.targets[self.k % self.targets.len()]);
+        self.k += 1;
+        t
+    }
+}
+
+fn tails(id: &str, lp: &mut Loop, ticks: usize) {
+    let mut times = Vec::with_capacity(ticks);
+    let (mut converged, mut limited, mut worst) = (0usize, 0usize, 0.0f64);
+    let (mut iterations, mut jacobians, mut position, mut velocity) = (0usize, 0usize, 0usize, 0usize);
+    for _ in 0..ticks {
+        let start = Instant::now();
+        let t = black_box(lp.tick());
+        times.push(start.elapsed().as_secs_f64() * 1e6);
+        converged += (t.status == Status::Converged) as usize;
+        limited += t.limited.any() as usize;
+        position += t.limited.position as usize;
+        velocity += t.limited.velocity as usize;
+        iterations += t.report.iterations;
+        jacobians += t.report.jacobians;
+        worst = worst.max(t.error.position);
+    }
+    times.sort_by(f64::total_cmp);
+    let q = |p: f64| times[((times.len() - 1) as f64 * p).round() as usize];
+    eprintln!(
+        "{id}: {ticks} ticks: p50 {:.2} µs, p99 {:.2} µs, p99.9 {:.2} µs, max {:.2} µs; p99.9/p50 {:.2}; {converged} converged, {limited} limited ({position} position, {velocity} velocity), {:.3} corrections and {:.3} J_e per tick, largest tip error {worst:.2e} m",
+        q(0.5),
+        q(0.99),
+        q(0.999),
+        times[times.len() - 1],
+        q(0.999) / q(0.5),
+        iterations as f64 / ticks as f64,
+        jacobians as f64 / ticks as f64,
+    );
+}
+
+fn controller(c: &mut Criterion) {
+    for arm in [Arm::Arm7, Arm::Panda] {
+        let Some(mut lp) = Loop::new(arm, 10) else {
+            common::panda_missing("controller/panda");
+            continue;
+        };
+        let id = format!("{}/10", arm.name());
+        let mut g = c.benchmark_group("controller");
+        g.bench_function(&id, |b| {
+            b.iter_custom(|iters| {
+                let start = Instant::now();
+                for _ in 0..iters {
+                    black_box(lp.tick());
+                }
+                start.elapsed()
+            })
+        });
+        g.finish();
+        tails(&format!("controller/{id}"), &mut lp, 100_000);
+    }
+}
+
+fn config() -> Criterion {
+    Criterion::default().configure_from_args().measurement_time(Duration::from_secs(3))
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = controller
+}
+criterion_main!(benches);
