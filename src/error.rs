@@ -2,6 +2,9 @@
 //!
 //! Every message says what was wrong and, where there is a closed set of valid choices, names them.
 //! Non-convergence of the solver is **not** an error: it is a [`crate::solver::Status`].
+//!
+//! A message includes its cause (the I/O error, the wrapped error), so `source()` does not return it
+//! again: printing the chain (`anyhow`'s `{:#}`) shows every cause once.
 
 use std::path::PathBuf;
 
@@ -61,27 +64,27 @@ pub enum Error {
         valid: String,
     },
     /// An error with the place it happened (`obstacles[0] (circle).shape`).
-    #[error("{context}: {source}")]
+    #[error("{context}: {cause}")]
     Context {
         /// Where.
         context: String,
-        /// What.
-        source: Box<Error>,
+        /// What (part of the message, not returned by `source()`).
+        cause: Box<Error>,
     },
     /// A file could not be read.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The underlying error (part of the message, not returned by `source()`).
+        cause: std::io::Error,
     },
 }
 
 impl Error {
     /// Wraps the error with the place it happened.
     pub fn within(self, context: impl Into<String>) -> Self {
-        Error::Context { context: context.into(), source: Box::new(self) }
+        Error::Context { context: context.into(), cause: Box::new(self) }
     }
 }
 

@@ -95,7 +95,7 @@ impl ScenarioFile {
 
     /// Reads a scenario file.
     pub fn load(path: &FsPath) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io { path: path.into(), cause })?;
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario");
         Self::parse(&text, stem, path.parent())
     }

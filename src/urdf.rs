@@ -104,7 +104,7 @@ pub fn fk_json(chain: &Chain, q: &[f64]) -> Result<serde_json::Value> {
 }
 
 fn read(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+    std::fs::read_to_string(path).map_err(|cause| Error::Io { path: path.to_path_buf(), cause })
 }
 
 fn file_label(path: &Path) -> String {
