@@ -1,11 +1,21 @@
 //! Sampled Cartesian paths for the tip, in the base frame [m], timed in seconds.
 //!
 //! Sample `k` is at `t_k = k·dt`; sample 0 is the start (the initial configuration, not solved) and the
-//! last sample is at the path's duration. Orientation targets (pose tasks) are constant along a path:
-//! the path's `rotation`, or the initial tip orientation when none is given.
+//! last sample is at the path's duration.
+//!
+//! Orientation targets (pose tasks): a path may prescribe the tip orientation over time
+//! ([`Path::rotation`]): a [`Path::Line`] with start and end orientations, or [`Path::Poses`] with an
+//! orientation on every knot. Orientations are interpolated along the geodesic of SO(3) (slerp, the
+//! shortest way): `R(s) = R₀ · exp(s · log(R₀ᵀ R₁))`, `s ∈ [0, 1]` the same fraction that moves the
+//! position, so the angular speed is `θ · ṡ(t)` with `θ = ‖log(R₀ᵀ R₁)‖ ∈ [0, π]` the angle between the
+//! ends. Paths without an orientation leave it to the caller (the tracker's constant `rotation`, or the
+//! initial tip orientation). Rotations are row-major [`Mat3`]: columns are the desired tip axes in the
+//! base frame.
+
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 
 use crate::error::{Error, Result};
-use crate::scalar::Vec3;
+use crate::scalar::{Mat3, Vec3};
 
 /// A tip path: a closed set of shapes.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,6 +34,9 @@ pub enum Path {
         accel: f64,
         /// Fraction of the duration spent decelerating.
         decel: f64,
+        /// Start and end tip orientations `[R_from, R_to]`, slerped with the position's fraction
+        /// `s(t)` ([`slerp`]); `None`: the path prescribes no orientation.
+        orientation: Option<[Mat3<f64>; 2]>,
     },
     /// Circle at constant speed: `c + r (cos θ u + sin θ v)`, `θ = θ₀ + (speed / r) t`, counter-clockwise
     /// about `u × v`, for `laps` laps.
@@ -55,6 +68,53 @@ pub enum Path {
         /// The points [m].
         points: Vec<Vec3<f64>>,
     },
+    /// Timed knots: the tip is at `points[i]` (with orientation `rotations[i]`) at `times[i]` [s].
+    /// Between knots `i` and `i + 1` the fraction is `s = (t − tᵢ)/(tᵢ₊₁ − tᵢ)`, shaped by
+    /// `profile` ([`Profile::shape`]); the position is `pᵢ + s (pᵢ₊₁ − pᵢ)` and the orientation
+    /// `slerp(Rᵢ, Rᵢ₊₁, s)`. The last knot is held after its time; the duration is the last time.
+    /// Needs at least two knots, `times[0] = 0` and strictly increasing times.
+    Poses {
+        /// Knot times [s]: `times[0] = 0`, strictly increasing.
+        times: Vec<f64>,
+        /// Knot positions [m], one per time.
+        points: Vec<Vec3<f64>>,
+        /// Knot orientations, one per time (`None`: the path prescribes no orientation).
+        rotations: Option<Vec<Mat3<f64>>>,
+        /// How the fraction runs between knots.
+        profile: Profile,
+    },
+}
+
+/// How the fraction `s ∈ [0, 1]` runs along a segment between two knots of a [`Path::Poses`], as
+/// a function of the segment's time fraction `u = (t − tᵢ)/(tᵢ₊₁ − tᵢ)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Profile {
+    /// `s = u`: constant velocity per segment (velocity jumps at the knots).
+    #[default]
+    Linear,
+    /// `s = 3u² − 2u³` (C¹ smoothstep): velocity `ds/du = 6u(1 − u)` is zero at both ends, so the tip
+    /// stops at every knot; peak `ds/du = 3/2` mid-segment.
+    Smooth,
+}
+
+impl Profile {
+    /// The fraction `s(u)` for the time fraction `u`, clamped to `[0, 1]`.
+    pub fn shape(self, u: f64) -> f64 {
+        let u = u.clamp(0.0, 1.0);
+        match self {
+            Profile::Linear => u,
+            Profile::Smooth => u * u * (3.0 - 2.0 * u),
+        }
+    }
+
+    /// The largest slope `ds/du` (1 for linear, 3/2 for smooth).
+    pub fn max_slope(self) -> f64 {
+        match self {
+            Profile::Linear => 1.0,
+            Profile::Smooth => 1.5,
+        }
+    }
 }
 
 fn finite3(name: &str, v: &Vec3<f64>) -> Result<()> {
@@ -69,7 +129,7 @@ impl Path {
     /// Checks the parameters.
     pub fn validate(&self) -> Result<()> {
         match self {
-            Path::Line { from, to, duration, accel, decel } => {
+            Path::Line { from, to, duration, accel, decel, orientation } => {
                 finite3("path.from", from)?;
                 finite3("path.to", to)?;
                 positive("path.duration", *duration)?;
@@ -79,6 +139,10 @@ impl Path {
                         format!("{accel} + {decel}"),
                         "accel > 0, decel > 0, accel + decel <= 1",
                     ));
+                }
+                if let Some([r0, r1]) = orientation {
+                    check_rotation("path.from_rpy", r0)?;
+                    check_rotation("path.to_rpy", r1)?;
                 }
                 Ok(())
             }
@@ -113,7 +177,63 @@ impl Path {
                 }
                 Ok(())
             }
+            Path::Poses { times, points, rotations, .. } => {
+                if times.len() < 2 {
+                    return Err(Error::parameter(
+                        "path.points",
+                        format!("{} knot(s)", times.len()),
+                        "at least two knots, the first at t = 0",
+                    ));
+                }
+                if points.len() != times.len() {
+                    return Err(Error::Dimension {
+                        what: "path.points (one position per knot time)",
+                        expected: times.len(),
+                        got: points.len(),
+                    });
+                }
+                if let Some(r) = rotations {
+                    if r.len() != times.len() {
+                        return Err(Error::Dimension {
+                            what: "path.points[].rpy (one orientation per knot time)",
+                            expected: times.len(),
+                            got: r.len(),
+                        });
+                    }
+                }
+                for (i, t) in times.iter().enumerate() {
+                    if !t.is_finite() {
+                        return Err(Error::parameter(format!("path.points[{i}].t"), t, "a finite time [s]"));
+                    }
+                }
+                if times[0] != 0.0 {
+                    return Err(Error::parameter(
+                        "path.points[0].t",
+                        times[0],
+                        "0: the first knot is the start",
+                    ));
+                }
+                if let Some(i) = times.windows(2).position(|w| w[1] <= w[0]) {
+                    return Err(Error::parameter(
+                        format!("path.points[{}].t", i + 1),
+                        times[i + 1],
+                        format!("times strictly increasing: a time [s] > points[{i}].t = {}", times[i]),
+                    ));
+                }
+                for (i, p) in points.iter().enumerate() {
+                    finite3(&format!("path.points[{i}].xyz"), p)?;
+                }
+                for (i, r) in rotations.iter().flatten().enumerate() {
+                    check_rotation(&format!("path.points[{i}].rpy"), r)?;
+                }
+                Ok(())
+            }
         }
+    }
+
+    /// Whether the path prescribes the tip orientation ([`Path::rotation`] is `Some`).
+    pub fn prescribes_orientation(&self) -> bool {
+        matches!(self, Path::Line { orientation: Some(_), .. } | Path::Poses { rotations: Some(_), .. })
     }
 
     /// Number of solved samples `K` at period `dt` (samples `1 ..= K`).
@@ -141,6 +261,7 @@ impl Path {
             Path::Line { duration, .. } | Path::Fixed { duration, .. } => *duration,
             Path::Circle { radius, speed, laps, .. } => laps * 2.0 * std::f64::consts::PI * radius / speed,
             Path::Samples { points } => points.len() as f64 * dt,
+            Path::Poses { times, .. } => times.last().copied().unwrap_or(0.0),
         }
     }
 
@@ -148,7 +269,7 @@ impl Path {
     pub fn position(&self, k: usize, dt: f64) -> Vec3<f64> {
         let t = k as f64 * dt;
         match self {
-            Path::Line { from, to, duration, accel, decel } => {
+            Path::Line { from, to, duration, accel, decel, .. } => {
                 let s = trapezoid(t, *duration, *accel, *decel);
                 [
                     from[0] + s * (to[0] - from[0]),
@@ -167,8 +288,97 @@ impl Path {
             }
             Path::Fixed { point, .. } => *point,
             Path::Samples { points } => points[k.clamp(1, points.len()) - 1],
+            Path::Poses { times, points, profile, .. } => {
+                let (i, s) = knot_segment(times, *profile, t);
+                match points.get(i + 1) {
+                    Some(b) if s > 0.0 => {
+                        let a = &points[i];
+                        [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2])]
+                    }
+                    _ => points[i],
+                }
+            }
         }
     }
+
+    /// The target orientation of sample `k` at `t = k·dt`, or `None` when the path prescribes none (then
+    /// the caller's constant orientation applies). Geodesic interpolation ([`slerp`]) with the same
+    /// fraction as [`Path::position`]; exact at the ends and at the knots.
+    pub fn rotation(&self, k: usize, dt: f64) -> Option<Mat3<f64>> {
+        let t = k as f64 * dt;
+        match self {
+            Path::Line { duration, accel, decel, orientation: Some([r0, r1]), .. } => {
+                Some(slerp(r0, r1, trapezoid(t, *duration, *accel, *decel)))
+            }
+            Path::Poses { times, rotations: Some(r), profile, .. } => {
+                let (i, s) = knot_segment(times, *profile, t);
+                Some(match r.get(i + 1) {
+                    Some(b) => slerp(&r[i], b, s),
+                    None => r[i],
+                })
+            }
+            _ => None,
+        }
+    }
+}
+
+/// The segment `i` of knot times `times` that contains `t` (`tᵢ ≤ t < tᵢ₊₁`; the last knot from its
+/// time on, the first before it) and the shaped fraction `s ∈ [0, 1)` along it.
+fn knot_segment(times: &[f64], profile: Profile, t: f64) -> (usize, f64) {
+    let n = times.len();
+    if n == 0 || t <= times[0] {
+        return (0, 0.0);
+    }
+    if t >= times[n - 1] {
+        return (n - 1, 0.0);
+    }
+    // first index with times[j] > t; 1 ≤ j ≤ n − 1 here
+    let j = times.partition_point(|&ti| ti <= t);
+    let (ta, tb) = (times[j - 1], times[j]);
+    (j - 1, profile.shape((t - ta) / (tb - ta)))
+}
+
+fn check_rotation(name: &str, r: &Mat3<f64>) -> Result<()> {
+    crate::error::check_finite(name, r.as_flattened())?;
+    // RᵀR = I and det R = +1, to rounding of rotations built from angles.
+    let mut worst: f64 = 0.0;
+    for i in 0..3 {
+        for j in 0..3 {
+            let d = r[0][i] * r[0][j] + r[1][i] * r[1][j] + r[2][i] * r[2][j];
+            worst = worst.max((d - if i == j { 1.0 } else { 0.0 }).abs());
+        }
+    }
+    let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
+        - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+        + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
+    if worst > 1e-9 || det <= 0.0 {
+        return Err(Error::parameter(name, format!("{r:?}"), "a rotation matrix (RᵀR = I, det R = +1)"));
+    }
+    Ok(())
+}
+
+fn quaternion(r: &Mat3<f64>) -> UnitQuaternion<f64> {
+    let m = Matrix3::new(r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2]);
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
+}
+
+/// Geodesic interpolation between two rotations: `R(s) = R₀ · exp(s · log(R₀ᵀ R₁))` for
+/// `s ∈ [0, 1]` (quaternion slerp), returning `R₀` for `s ≤ 0` and `R₁` for `s ≥ 1` exactly. The
+/// relative rotation is taken the short way (angle `θ ∈ [0, π]`), so `angle(R(s), R₀) = s θ`; at
+/// exactly `θ = π` both ways are equally short and the one about the axis of `R₀ᵀ R₁`'s quaternion
+/// (scalar part made ≥ 0) is taken.
+pub fn slerp(from: &Mat3<f64>, to: &Mat3<f64>, s: f64) -> Mat3<f64> {
+    if s <= 0.0 {
+        return *from;
+    }
+    if s >= 1.0 {
+        return *to;
+    }
+    let q0 = quaternion(from);
+    let step = q0.inverse() * quaternion(to);
+    let q = q0 * UnitQuaternion::from_scaled_axis(step.scaled_axis() * s);
+    let m = q.to_rotation_matrix();
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
 }
 
 /// Normalised arc length `s(t) ∈ [0, 1]` of a trapezoidal velocity profile of duration `T` with

@@ -9,13 +9,21 @@
 //! builtin = "planar_4r"            # or: urdf = "robots/arm7.urdf", root = "base", tip = "tool"
 //! [task]
 //! kind = "planar"                  # planar | position | pose
+//! # rpy = [0.0, 0.0, 0.0]          # pose tasks: constant orientation [rad] (default: the one at q0)
 //! [path]
-//! kind = "circle"                  # line | circle | fixed | samples
+//! kind = "circle"                  # line | circle | fixed | samples | poses
 //! center = [0.7, 0.45]
 //! radius = 0.3183098861837907
 //! speed = 0.8
 //! laps = 6
 //! start_angle = 1.5707963267948966
+//! # kind = "line": from, to, duration, accel = 0.25, decel = 0.25; pose tasks may add
+//! #   from_rpy = [r, p, y], to_rpy = [r, p, y] (both or neither), slerped with the position's profile
+//! # kind = "poses": timed knots, the first at t = 0 (the tip at q0), times strictly increasing:
+//! #   points = [{ t = 0.0, xyz = [0.61, -0.07, 0.33], rpy = [0.1, 0.2, 0.3] },
+//! #             { t = 2.0, xyz = [0.63, -0.02, 0.35], rpy = [0.2, 0.1, 0.4] }]
+//! #   profile = "linear"           # linear | smooth (3u² − 2u³ per segment: stops at every knot)
+//! #   rpy on every knot or on none; held after the last knot; duration = the last time
 //! [solver]
 //! rule = "newton"                  # newton | inversion_free
 //! jacobian = "every_iteration"     # every_iteration | reuse (Newton's chord steps, see crate::solver)
@@ -29,6 +37,11 @@
 //! A variant is a TOML table merged into the base document before it is read: tables merge key by
 //! key, any other value (numbers, strings, arrays such as `objective`) is replaced. Unknown fields are
 //! errors that name the field and list the valid ones. Lengths [m], angles [rad], times [s].
+//!
+//! Orientation (pose tasks) is given once: either constant in `task.rpy` (or, without it, the tip
+//! orientation at `q0`) or along the path (`from_rpy`/`to_rpy` on a line, `rpy` on `poses` knots),
+//! never both; an orientation on the path of a `planar` or `position` task is an error. Angles are URDF
+//! roll-pitch-yaw, `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
 
 use std::collections::BTreeMap;
 use std::path::{Path as FsPath, PathBuf};
@@ -240,6 +253,11 @@ pub enum PathSpec {
         /// Deceleration fraction of the duration (default 0.25).
         #[serde(default = "quarter")]
         decel: f64,
+        /// Start orientation as roll, pitch, yaw [rad] (pose tasks; give both or neither of
+        /// `from_rpy`, `to_rpy`): slerped to `to_rpy` with the position's profile.
+        from_rpy: Option<[f64; 3]>,
+        /// End orientation as roll, pitch, yaw [rad].
+        to_rpy: Option<[f64; 3]>,
     },
     /// Circle at constant speed.
     Circle {
@@ -271,6 +289,26 @@ pub enum PathSpec {
         /// One point per solved sample [m].
         points: Vec<Vec<f64>>,
     },
+    /// Timed knots ([`Path::Poses`]).
+    Poses {
+        /// The knots: the first at `t = 0`, times strictly increasing.
+        points: Vec<KnotSpec>,
+        /// `linear` (default) or `smooth` (the tip stops at every knot).
+        #[serde(default)]
+        profile: crate::path::Profile,
+    },
+}
+
+/// One knot of a `poses` path.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KnotSpec {
+    /// Time [s].
+    pub t: f64,
+    /// Position [m] (2 or 3 coordinates).
+    pub xyz: Vec<f64>,
+    /// Orientation as roll, pitch, yaw [rad]: on every knot (pose tasks) or on none.
+    pub rpy: Option<[f64; 3]>,
 }
 
 fn quarter() -> f64 {
@@ -460,13 +498,26 @@ impl Scenario {
             }
             Ok([v[0], v[1], v.get(2).copied().unwrap_or(0.0)])
         };
+        let rpy = |field: &str, v: &[f64; 3]| -> Result<Mat3<f64>> {
+            crate::error::check_finite(&format!("path.{field}"), v)?;
+            Ok(rpy_matrix(*v))
+        };
         let path = match &s.path {
-            PathSpec::Line { from, to, duration, accel, decel } => Path::Line {
+            PathSpec::Line { from, to, duration, accel, decel, from_rpy, to_rpy } => Path::Line {
                 from: point("from", from)?,
                 to: point("to", to)?,
                 duration: *duration,
                 accel: *accel,
                 decel: *decel,
+                orientation: match (from_rpy, to_rpy) {
+                    (None, None) => None,
+                    (Some(a), Some(b)) => Some([rpy("from_rpy", a)?, rpy("to_rpy", b)?]),
+                    _ => {
+                        return Err(self.err(
+                            "path: give both path.from_rpy and path.to_rpy (start and end orientations) or neither",
+                        ));
+                    }
+                },
             },
             PathSpec::Circle { center, radius, speed, laps, start_angle, u, v } => Path::Circle {
                 center: point("center", center)?,
@@ -483,8 +534,50 @@ impl Scenario {
             PathSpec::Samples { points } => {
                 Path::Samples { points: points.iter().map(|p| point("points", p)).collect::<Result<_>>()? }
             }
+            PathSpec::Poses { points: knots, profile } => {
+                let rotations = match knots.iter().position(|k| k.rpy.is_some()) {
+                    None => None,
+                    Some(with) => {
+                        let mut r = Vec::with_capacity(knots.len());
+                        for (i, k) in knots.iter().enumerate() {
+                            let Some(v) = &k.rpy else {
+                                return Err(self.err(format!(
+                                    "path.points[{i}].rpy is missing: give rpy on every knot \
+                                     (points[{with}] has one) or on none"
+                                )));
+                            };
+                            r.push(rpy(&format!("points[{i}].rpy"), v)?);
+                        }
+                        Some(r)
+                    }
+                };
+                Path::Poses {
+                    times: knots.iter().map(|k| k.t).collect(),
+                    points: knots
+                        .iter()
+                        .enumerate()
+                        .map(|(i, k)| point(&format!("points[{i}].xyz"), &k.xyz))
+                        .collect::<Result<_>>()?,
+                    rotations,
+                    profile: *profile,
+                }
+            }
         };
         path.validate()?;
+        if path.prescribes_orientation() {
+            if s.task.kind != Task::Pose {
+                return Err(self.err(format!(
+                    "the path prescribes an orientation (rpy), which needs task.kind = \"pose\", not \"{}\"",
+                    s.task.kind.name()
+                )));
+            }
+            if s.task.rpy.is_some() {
+                return Err(self.err(
+                    "both task.rpy and the path give an orientation: give the orientation either in \
+                     task.rpy or on the path",
+                ));
+            }
+        }
         let ones = vec![1.0; n];
         let per_joint = |field: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>> {
             let v = v.clone().unwrap_or_else(|| ones.clone());

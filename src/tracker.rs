@@ -117,8 +117,9 @@ pub struct Tracker {
 }
 
 impl Tracker {
-    /// Prepares a run from `q0` at period `dt` [s]. For pose tasks the orientation target is `rotation`,
-    /// or the initial tip orientation when `None`.
+    /// Prepares a run from `q0` at period `dt` [s]. For pose tasks the orientation target is the path's
+    /// ([`Path::rotation`]) when it prescribes one, otherwise `rotation`, or the initial tip orientation
+    /// when `None`.
     pub fn new(
         problem: Problem,
         settings: Settings,
@@ -149,7 +150,8 @@ impl Tracker {
             xd: Vec::with_capacity(cap * m),
             x: Vec::with_capacity(cap * m),
         };
-        let target = Target { position: path.position(0, dt), rotation };
+        let target =
+            Target { position: path.position(0, dt), rotation: path.rotation(0, dt).unwrap_or(rotation) };
         let error = problem.task.error(&target, &frames[n]);
         traj.q.extend_from_slice(q0);
         push_coords(&mut traj.xd, problem.task, &target.position, &target.rotation);
@@ -292,7 +294,10 @@ impl Tracker {
         self.k += 1;
         let k = self.k;
         let t = k as f64 * self.dt;
-        let target = Target { position: self.path.position(k, self.dt), rotation: self.rotation };
+        let target = Target {
+            position: self.path.position(k, self.dt),
+            rotation: self.path.rotation(k, self.dt).unwrap_or(self.rotation),
+        };
         self.q_prev.copy_from_slice(&self.q);
         self.extrapolate_warm_start();
         let sample = SampleInfo { k, t, q_prev: &self.q_prev };

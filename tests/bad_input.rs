@@ -50,8 +50,14 @@ fn unreachable_target_is_a_status_with_finite_q() {
 #[test]
 fn stretched_singular_start_is_a_status() {
     let q0 = [0.0; 4];
-    let path =
-        Path::Line { from: [2.0, 0.0, 0.0], to: [1.5, 0.5, 0.0], duration: 0.02, accel: 0.25, decel: 0.25 };
+    let path = Path::Line {
+        from: [2.0, 0.0, 0.0],
+        to: [1.5, 0.5, 0.0],
+        duration: 0.02,
+        accel: 0.25,
+        decel: 0.25,
+        orientation: None,
+    };
     let traj = Tracker::new(problem(), Settings::default(), path, 1e-3, &q0, None).unwrap().run();
     let r = traj.samples[1].report.unwrap();
     assert_eq!(r.status, Status::Singular);
