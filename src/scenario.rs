@@ -30,6 +30,11 @@
 //! warm_start = "previous"          # previous | linear | quadratic (extrapolated first iterate)
 //! [[objective]]
 //! kind = "min_displacement"        # min_displacement | posture | joint_limits | …
+//! [[obstacles]]
+//! shape = { kind = "sphere", r = 0.05 }
+//! # motion kinds: static | cosine_blend | waypoints | samples (a sensor replayed from CSV,
+//! # see crate::obstacle::motion::SampledMotion; `file` relative to this file's folder)
+//! motion = { kind = "samples", file = "ball.csv", rate_hz = 30, noise = 0.002, seed = 1 }
 //! [variants.inversion_free]
 //! solver = { rule = "inversion_free" }
 //! ```
@@ -602,7 +607,14 @@ impl Scenario {
                     .push(*weight, Box::new(JointLimits::new(&chain, per_joint("weights", weights)?)?))?,
             }
         }
-        let scene = crate::scene::Scene::build(&s.obstacles, &chain, s.robot.link_radius, s.avoid)
+        // Files named by obstacle motions are relative to the scenario file's folder.
+        let mut obstacles = s.obstacles.clone();
+        if let Some(dir) = &self.dir {
+            for m in obstacles.iter_mut().filter_map(|o| o.motion.as_mut()) {
+                m.resolve_files(dir);
+            }
+        }
+        let scene = crate::scene::Scene::build(&obstacles, &chain, s.robot.link_radius, s.avoid)
             .map_err(|e| self.err(e.to_string()))?;
         for term in scene.constraint_terms() {
             objective.push(term.0, term.1)?;

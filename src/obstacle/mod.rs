@@ -9,5 +9,5 @@ pub mod motion;
 pub mod superquadric;
 
 pub use enclosing::{Enclosed, EnclosingFit};
-pub use motion::{CosineBlend, Motion, MotionSpec, Pose, PoseParams, Static, Waypoints};
+pub use motion::{CosineBlend, Motion, MotionSpec, Pose, PoseParams, SampledMotion, Static, Waypoints};
 pub use superquadric::{Quadric, Superquadric};
