@@ -99,7 +99,8 @@ pub struct Tracker {
 impl Tracker {
     /// Prepares a run from `q0` at period `dt` [s], with the joint limits enforced
     /// ([`LimitSettings::default`]; see [`Tracker::with_limits`]). For pose tasks the orientation
-    /// target is `rotation`, or the initial tip orientation when `None`.
+    /// target is the path's ([`Path::rotation`]) when it prescribes one, otherwise `rotation`, or the
+    /// initial tip orientation when `None`.
     pub fn new(
         problem: Problem,
         settings: Settings,
@@ -132,7 +133,8 @@ impl Tracker {
             x: Vec::with_capacity(cap * m),
             bounds: controller.bounds().clone(),
         };
-        let target = Target { position: path.position(0, dt), rotation };
+        let target =
+            Target { position: path.position(0, dt), rotation: path.rotation(0, dt).unwrap_or(rotation) };
         let error = task.error(&target, &frames[n]);
         traj.q.extend_from_slice(q0);
         push_coords(&mut traj.xd, task, &target.position, &target.rotation);
@@ -203,7 +205,10 @@ impl Tracker {
         }
         self.k += 1;
         let k = self.k;
-        let target = Target { position: self.path.position(k, self.dt), rotation: self.rotation };
+        let target = Target {
+            position: self.path.position(k, self.dt),
+            rotation: self.path.rotation(k, self.dt).unwrap_or(self.rotation),
+        };
         let start = Instant::now();
         let tick = self.controller.step(&target);
         let micros = start.elapsed().as_secs_f64() * 1e6;
