@@ -131,7 +131,12 @@ fn run_suite(out: &Path, only: &[String]) -> Result<()> {
         }
     }
     let mut rows = vec![];
+    let mut skipped = vec![];
     for file in files.iter().filter(|f| only.is_empty() || only.contains(&f.name)) {
+        if let Some(missing) = file.missing_robot() {
+            skipped.push(format!("{}: skipped, its robot file {} is absent", file.name, missing.display()));
+            continue;
+        }
         for v in file.variant_names() {
             let dir = out.join(&file.name).join(v);
             let output = run_one(file, Some(v), &dir)?;
@@ -139,6 +144,9 @@ fn run_suite(out: &Path, only: &[String]) -> Result<()> {
         }
     }
     print_table(&rows);
+    for s in &skipped {
+        println!("{s}");
+    }
     println!("outputs under {}/<scenario>/<variant>/", out.display());
     Ok(())
 }

@@ -123,6 +123,19 @@ impl ScenarioFile {
         Self::parse(&text, stem, path.parent())
     }
 
+    /// The robot file the base document names (`[robot] urdf`, resolved against the scenario's folder)
+    /// when it does not exist: such a scenario cannot run here (e.g. one that uses the shared robot
+    /// fixtures outside the repository).
+    pub fn missing_robot(&self) -> Option<PathBuf> {
+        let robot = self.base.get("robot")?.as_table()?;
+        let file = PathBuf::from(robot.get("urdf")?.as_str()?);
+        let path = match &self.dir {
+            Some(d) if file.is_relative() => d.join(file),
+            _ => file,
+        };
+        (!path.exists()).then_some(path)
+    }
+
     /// The variant names, in file order (TOML tables keep key order).
     pub fn variant_names(&self) -> Vec<&str> {
         self.variants.iter().map(|(n, _)| n.as_str()).collect()

@@ -149,8 +149,11 @@ pub struct SceneObstacle {
     pub shape: Superquadric,
     /// True shape, if known.
     pub exact: Option<TrueShape>,
-    /// Motion.
+    /// Motion, as the constraints see it (for a sensed obstacle: the sensor's reports).
     pub motion: Arc<dyn Motion>,
+    /// Motion as it really happens (a sensed obstacle's recorded poses, without report rate and
+    /// noise; otherwise the same as `motion`): what the clearance monitor measures against.
+    pub truth: Arc<dyn Motion>,
     constraints: Vec<(f64, ObstacleConstraint)>,
 }
 
@@ -206,6 +209,14 @@ impl Scene {
                 }
                 (None, None) => Arc::new(Static(Pose::identity())),
             };
+            // What the clearance monitor measures against: the true motion (a sensed one without its
+            // report rate and noise), not the avoidance's view of it.
+            let truth: Arc<dyn Motion> = match &s.motion {
+                Some(m @ MotionSpec::Samples { .. }) => {
+                    Arc::from(m.truth().build().map_err(|e| e.within(at("motion")))?)
+                }
+                _ => motion.clone(),
+            };
             let exact = match &s.exact {
                 Some(e) => Some(e.shape()),
                 None => default_exact(&s.shape),
@@ -255,7 +266,7 @@ impl Scene {
                 .for_obstacle(i);
                 constraints.push((c.weight, term));
             }
-            obstacles.push(SceneObstacle { name, shape: s.shape, exact, motion, constraints });
+            obstacles.push(SceneObstacle { name, shape: s.shape, exact, motion, truth, constraints });
         }
         Ok(Scene { obstacles, radii, avoid })
     }
@@ -296,7 +307,7 @@ impl Scene {
                 obstacles.push(Monitored {
                     index,
                     shape: ExactShape::new(e)?,
-                    motion: o.motion.clone(),
+                    motion: o.truth.clone(),
                     constraints,
                 });
             }

@@ -183,10 +183,11 @@ pub enum Status {
     /// limits kept the task from being met at this tick (the task step was scaled or the saturated
     /// joints could not do it); the tip lags behind the target and catches up when it can.
     Lagging,
-    /// Set by the controller: the extended model found no solution from the current configuration
-    /// (the target is out of reach, beyond the joint ranges, or too far for one tick's corrections),
-    /// and the limited step did not meet it either; the tip moves towards the target within the
-    /// limits in a damped way and stays at the nearest reachable point it finds.
+    /// Set by the controller: the extended model found no solution within N_max corrections from the
+    /// current configuration (the target is out of reach, beyond the joint ranges, or too far for one
+    /// tick) and the limited step did not meet it either; the tip moves towards the target within
+    /// the limits in a damped way and stays at the nearest reachable point it finds. (A singular,
+    /// stalled or non-finite solve keeps its own status.)
     Unreachable,
 }
 
@@ -293,7 +294,11 @@ impl Solver {
             q_carry: vec![0.0; n],
             carried: false,
         };
-        let target = Target::at([0.0; 3]);
+        // The reference basis from the task Jacobian at the tip's own pose (zero error: there the
+        // rows are the geometric Jacobian's, whatever the orientation of the tip).
+        let mut frames = vec![crate::kinematics::Frame::default(); n + 1];
+        crate::kinematics::forward(&problem.chain, q0, &mut frames);
+        let target = Target { position: frames[n].p, rotation: frames[n].r };
         let ctx = EvalContext { target: &target, q_prev: q0, t: 0.0 };
         s.ext.first_order(problem, &ctx, q0);
         s.refresh_basis(m)?;

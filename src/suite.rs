@@ -21,7 +21,17 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("s3d_moving_sphere", include_str!("../scenarios/s3d_moving_sphere.toml")),
     ("s3d_pose_circle_box", include_str!("../scenarios/s3d_pose_circle_box.toml")),
     ("s3d_samples_multi", include_str!("../scenarios/s3d_samples_multi.toml")),
+    ("s3d_sensed_sphere", include_str!("../scenarios/s3d_sensed_sphere.toml")),
+    ("s3d_jump_reach", include_str!("../scenarios/s3d_jump_reach.toml")),
+    ("arm7_pose_sphere", include_str!("../scenarios/arm7_pose_sphere.toml")),
+    ("panda_pose_sphere", include_str!("../scenarios/panda_pose_sphere.toml")),
 ];
+
+/// The folder the built-in scenarios' relative paths (a sensor's CSV, a URDF) are relative to: the
+/// repository's `scenarios/`.
+pub fn builtin_dir() -> &'static std::path::Path {
+    std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios"))
+}
 
 /// A built-in scenario by name.
 pub fn builtin(name: &str) -> Result<ScenarioFile> {
@@ -30,12 +40,12 @@ pub fn builtin(name: &str) -> Result<ScenarioFile> {
         name: name.into(),
         valid: BUILTIN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
     })?;
-    ScenarioFile::parse(text, name, None)
+    ScenarioFile::parse(text, name, Some(builtin_dir()))
 }
 
 /// Every built-in scenario, parsed.
 pub fn builtins() -> Result<Vec<ScenarioFile>> {
-    BUILTIN.iter().map(|(n, t)| ScenarioFile::parse(t, n, None)).collect()
+    BUILTIN.iter().map(|(n, t)| ScenarioFile::parse(t, n, Some(builtin_dir()))).collect()
 }
 
 /// An SVG figure and the file name it is meant for.

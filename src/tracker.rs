@@ -17,7 +17,7 @@ use crate::extended::Problem;
 use crate::path::Path;
 use crate::scalar::{IDENTITY, Mat3};
 use crate::solver::{Report, Settings, Solver, Status};
-use crate::task::{Target, Task, TaskError, orientation_error};
+use crate::task::{Target, Task, TaskError, continuous_rotation_vector, orientation_error};
 
 /// One sample's record.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -251,9 +251,15 @@ fn push_coords(out: &mut Vec<f64>, task: Task, p: &[f64; 3], r: &Mat3<f64>) {
         Task::Planar => out.extend_from_slice(&p[..2]),
         Task::Position => out.extend_from_slice(p),
         Task::Pose => {
+            // Rotation vector of r itself, log(r · Iᵀ), taken continuous with the previous row's
+            // (equivalent vectors differ by 2π along the axis).
+            let e = orientation_error(r, &IDENTITY);
+            let e = match out.len() {
+                len if len >= 6 => continuous_rotation_vector(&[out[len - 3], out[len - 2], out[len - 1]], e),
+                _ => e,
+            };
             out.extend_from_slice(p);
-            // Rotation vector of r itself: log(r · Iᵀ).
-            out.extend_from_slice(&orientation_error(r, &IDENTITY));
+            out.extend_from_slice(&e);
         }
     }
 }

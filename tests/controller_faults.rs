@@ -182,6 +182,9 @@ fn a_target_out_of_reach_is_unreachable_and_tracking_resumes_when_it_returns() {
     // The tip went towards the target (it is at least 1.9 m away at the start) and settled.
     assert!(errors[1499] < errors[0] - 0.2, "{} → {}", errors[0], errors[1499]);
     assert!((errors[1499] - errors[1400]).abs() < 1e-2, "settled: {} {}", errors[1400], errors[1499]);
+    // At rest there, not chattering between two stretched configurations at the velocity limits.
+    let qd = r.c.qd().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(qd < 1e-3, "joint speed {qd} rad/s at the nearest reachable point");
     let home = r.tip;
     let mut last = None;
     for _ in 0..4000 {

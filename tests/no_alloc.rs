@@ -1,5 +1,7 @@
 //! No heap allocation on the per-sample path: a counting global allocator watches
-//! `Tracker::step` on scenarios with obstacles (static and moving) after set-up.
+//! `Tracker::step` on scenarios with obstacles (static and moving) after set-up, with the joint
+//! limits measured and enforced, and `Controller::step` in a loop with a sensed obstacle and faulty
+//! targets.
 
 #![expect(
     unsafe_code,
@@ -56,6 +58,8 @@ fn allocations_per_run(name: &str, variant: &str) -> (usize, usize) {
         &built.q0,
         built.rotation,
     )
+    .unwrap()
+    .with_limits(&built.limits)
     .unwrap();
     if let Some(m) = monitor {
         t = t.with_monitor(Box::new(m));
@@ -82,9 +86,89 @@ fn tracking_with_obstacles_allocates_nothing_per_sample() {
         ("s621_pseudo_circle_internal", "avoid"),
         ("s64_moving_linear", "avoid"),
         ("s64_moving_linear", "inversion_free"),
+        // Limits enforced and acting (velocity-limited and lagging samples).
+        ("s3d_pose_circle_box", "avoid"),
+        ("s3d_pose_circle_box", "fast"),
+        ("s3d_moving_sphere", "fast"),
     ] {
         let (allocs, steps) = allocations_per_run(name, variant);
         assert!(steps >= 3000);
         assert_eq!(allocs, 0, "{name}/{variant}: {allocs} allocations over {steps} samples");
     }
+    let (allocs, ticks, limited) = controller_allocations();
+    assert!(limited > 100, "the limits acted at {limited} ticks");
+    assert_eq!(allocs, 0, "controller: {allocs} allocations over {ticks} ticks");
+}
+
+/// The per-tick controller with limits enforced, a sensed obstacle set every tick (and a dropout), a
+/// target that jumps, goes out of reach and becomes NaN: counts allocations over its ticks, and
+/// returns how many ticks were limited.
+fn controller_allocations() -> (usize, usize, usize) {
+    use elude::control::{Controller, ControllerSettings};
+    use elude::obstacle::motion::Pose;
+    use elude::task::Target;
+    let text = r#"
+name = "loop"
+dt = 0.001
+q0 = [0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0]
+[robot]
+builtin = "arm7"
+[task]
+kind = "pose"
+[path]
+kind = "fixed"
+point = [0.6042412922969826, 0.18220461804698368, 0.4202220328723224]
+duration = 1.0
+[solver]
+jacobian = "reuse"
+warm_start = "quadratic"
+[[objective]]
+kind = "min_displacement"
+[[obstacles]]
+name = "ball"
+shape = { kind = "sphere", r = 0.08 }
+pose = { xyz = [0.2, -0.6, 1.1] }
+[[obstacles.constraints]]
+kind = "euclidean"
+margin = 0.05
+weight = 0.01
+penalty = { kind = "limited_internal", h0 = -0.2 }
+"#;
+    let built = elude::scenario::ScenarioFile::parse(text, "loop", None)
+        .unwrap()
+        .resolve(None)
+        .unwrap()
+        .build()
+        .unwrap();
+    let monitor = built.scene.monitor(&built.problem.chain).unwrap().unwrap();
+    let tip = elude::kinematics::tip_pose(&built.problem.chain, &built.q0).unwrap();
+    let settings = ControllerSettings::new(built.settings, built.limits.clone(), built.dt);
+    let c = Controller::new(built.problem, settings, &built.q0).unwrap().with_scene(&built.scene);
+    let (mut c, _) = c.with_monitor(Box::new(monitor));
+    let mut limited = 0;
+    let ticks = 4000;
+    COUNT.store(0, Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
+    for k in 0..ticks {
+        let s = k as f64 * 1e-3;
+        let mut target = Target { position: tip.p, rotation: tip.r };
+        target.position[1] += 0.05 * (2.0 * s).sin();
+        if (1000..1500).contains(&k) {
+            target.position[0] += 0.3;
+        }
+        if (2000..2600).contains(&k) {
+            target.position[0] += 2.0;
+        }
+        if k == 3000 {
+            target.position[2] = f64::NAN;
+        }
+        if k < 3500 {
+            let ball = Pose { rotation: elude::scalar::IDENTITY, translation: [0.3, -0.6 + 0.2 * s, 0.9] };
+            c.set_obstacle_pose(0, &ball, None).unwrap();
+        }
+        let t = c.step(&target);
+        limited += t.limited.any() as usize;
+    }
+    ARMED.with(|a| a.set(false));
+    (COUNT.load(Ordering::SeqCst), ticks, limited)
 }

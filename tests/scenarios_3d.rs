@@ -1,5 +1,6 @@
 //! The 3-D scenarios of the built-in suite (arm7): with avoidance the arm keeps clear of every
-//! obstacle and tracks the path to 1e-6; without it, it collides; the inversion-free rule runs and its
+//! obstacle, keeps its joint limits (enforced) and tracks the path to 1e-6 wherever the limits let it
+//! (elsewhere the tip lags within a millimetre, reported); without avoidance it collides; the inversion-free rule runs and its
 //! iteration counts are reported. J_e of a 6-D pose problem with active obstacle terms equals central
 //! finite differences of F.
 
@@ -25,12 +26,30 @@ fn avoidance_keeps_clear_and_tracks_to_1e6() {
             s.clearance_min, s.iterations_max, s.iterations_mean, s.ee_error_max, s.ee_orientation_error_max
         );
         assert!(s.clearance_min.unwrap() > 0.0, "{name}: {s:?}");
-        assert_eq!(s.nmax_hits, 0, "{name}: {s:?}");
-        assert!(s.converged_all, "{name}: {s:?}");
-        assert!(s.ee_error_max_converged <= 1e-6, "{name}: {s:?}");
-        assert!(s.ee_error_max <= 1e-6, "{name}: {s:?}");
-        assert!(s.ee_orientation_error_max <= 1e-6, "{name}: {s:?}");
         assert_eq!(s.violated_samples, 0, "{name}: {s:?}");
+        assert_safe_tracking(name, &s);
+    }
+}
+
+/// Limits kept, N_max never hit, every sample either converged to 1e-6 or lagging behind the path
+/// because of the limits (reported, and within 1 mm).
+fn assert_safe_tracking(name: &str, s: &elude::report::Summary) {
+    assert!(s.limits_enforced);
+    assert!(s.qdot_ratio_max <= 1.0, "{name}: {s:?}");
+    assert_eq!(s.position_limit_violations, 0, "{name}: {s:?}");
+    assert_eq!(s.nmax_hits, 0, "{name}: {s:?}");
+    assert!(s.ee_error_max_converged <= 1e-6, "{name}: {s:?}");
+    let lagging = s.statuses.get("lagging").copied().unwrap_or(0);
+    assert_eq!(s.not_converged, lagging, "{name}: only lagging samples are not converged: {s:?}");
+    if s.ee_error_max > 1e-6 {
+        assert!(
+            lagging > 0 && s.task_lag_max >= s.ee_error_max,
+            "{name}: the largest error is a reported lag"
+        );
+    }
+    assert!(s.task_lag_max < 1e-3, "{name}: {s:?}");
+    if s.ee_orientation_error_max > 1e-6 {
+        assert!(lagging > 0, "{name}: {s:?}");
     }
 }
 
@@ -147,9 +166,7 @@ fn panda_pose_with_obstacle() {
         avoid.ee_orientation_error_max
     );
     assert!(avoid.clearance_min.unwrap() > 0.0, "{avoid:?}");
-    assert_eq!(avoid.nmax_hits, 0, "{avoid:?}");
-    assert!(avoid.converged_all, "{avoid:?}");
-    assert!(avoid.ee_error_max <= 1e-6 && avoid.ee_orientation_error_max <= 1e-6, "{avoid:?}");
+    assert_safe_tracking("panda_pose", &avoid);
     let free = suite::run(&file.resolve(Some("no_avoid")).unwrap()).unwrap().summary;
     eprintln!("panda_pose/no_avoid: clearance_min {:?}", free.clearance_min);
     assert!(free.clearance_min.unwrap() < 0.0, "{free:?}");

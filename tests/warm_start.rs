@@ -102,7 +102,10 @@ fn each_extrapolation_order_lowers_the_first_residual_tenfold() {
             .map(|warm_start| {
                 let b = suite::builtin(name).unwrap().resolve(None).unwrap().build().unwrap();
                 let settings = Settings { warm_start, ..b.settings };
-                let mut t = Tracker::new(b.problem, settings, b.path, b.dt, &b.q0, b.rotation).unwrap();
+                let mut t = Tracker::new(b.problem, settings, b.path, b.dt, &b.q0, b.rotation)
+                    .unwrap()
+                    .with_limits(&b.limits)
+                    .unwrap();
                 let mut r = Vec::new();
                 while let Some(s) = t.step() {
                     let rep = s.report.unwrap();

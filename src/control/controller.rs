@@ -515,9 +515,14 @@ impl Controller {
             let out = self.saturation.solve(&self.problem, &target, &self.bx, reference, eps, &mut self.q);
             limited = out.limited;
             if !out.met {
-                // A solution exists but the limits keep the command from it: lagging. No solution
-                // was found from here: unreachable (the tip still moves towards the target).
-                status = if solved { Status::Lagging } else { Status::Unreachable };
+                // A solution exists but the limits keep the command from it: lagging. Newton found no
+                // solution within N_max corrections: unreachable (the tip still moves towards the
+                // target). A singular, stalled or non-finite solve keeps its own cause.
+                status = match report.status {
+                    Status::Converged => Status::Lagging,
+                    Status::IterationLimit => Status::Unreachable,
+                    other => other,
+                };
             }
             limited = limited.union(self.bx.clamp(&mut self.q));
             if self.bx.acceleration_dropped {

@@ -22,7 +22,9 @@
 //! damped way). If `q + Δq` leaves the box, the free joint that leaves it first joins `S` and the step
 //! is recomputed; when no free set makes the whole step fit, the largest fitting fraction `α Δq` of
 //! the best set is taken (the task is scaled: the tip lags and catches up on later ticks; the tick's
-//! iterations end there). The task
+//! iterations end there). A step that does not lower `‖ε‖₂` is halved (up to 5 times, else the
+//! iteration stops where it is): Gauss–Newton alone overshoots on large residuals, e.g. a stretched
+//! arm reaching for a target out of reach would chatter at its velocity limits. The task
 //! keeps priority over the secondary motion: `D_W d` is removed from the task directions, so the
 //! saturation limits the optimisation motion first. The iteration stops when `‖ε‖₂ < ε_lim`, when
 //! the step vanishes or contracts `‖ε‖₂` by less than half (the free joints cannot do the task this
@@ -42,6 +44,9 @@ pub const MAX_ITERATIONS: usize = 20;
 
 /// An iteration that leaves `‖ε‖₂` above this fraction of its value ends the tick's iterations.
 const POOR_CONTRACTION: f64 = 0.5;
+
+/// Halvings of a step that does not lower `‖ε‖₂` before the iteration stops.
+const BACKTRACKS: usize = 5;
 
 /// Base damping λ₀² of the least-squares step.
 const LAMBDA0_SQ: f64 = 1e-10;
@@ -79,6 +84,7 @@ pub struct Saturation {
     at_lo: Vec<bool>,
     /// The bound a saturated joint is held at.
     sat_value: Vec<f64>,
+    q_old: Vec<f64>,
 }
 
 impl Saturation {
@@ -97,6 +103,7 @@ impl Saturation {
             saturated: vec![false; n],
             at_lo: vec![false; n],
             sat_value: vec![0.0; n],
+            q_old: vec![0.0; n],
         }
     }
 
@@ -143,7 +150,8 @@ impl Saturation {
             Some(r) => self.q_ref.copy_from_slice(r),
             None => self.q_ref.copy_from_slice(q),
         }
-        let mut limited = bx.clamp(q);
+        bx.clamp(q);
+        let mut scaled = false;
         self.saturated.fill(false);
         let mut res = self.evaluate(problem, target, q);
         let mut iterations = 0;
@@ -182,21 +190,32 @@ impl Saturation {
                 break;
             }
             if !fitted {
-                limited.scaled = true;
+                scaled = true;
             }
-            let mut step2 = 0.0;
-            for i in 0..n {
-                q[i] += self.best[i];
-                step2 += self.best[i] * self.best[i];
-            }
-            limited = limited.union(bx.clamp(q));
-            for i in 0..n {
-                if self.saturated[i] {
-                    limited = limited.union(bx.side_flags(i, self.at_lo[i]));
-                }
-            }
+            // Backtracking: a step must lower ‖ε‖₂ (or reach ε_lim); Gauss–Newton on a large residual
+            // (a target out of reach, the arm stretched) would otherwise overshoot and chatter.
+            self.q_old.copy_from_slice(q);
             let before = res;
-            res = self.evaluate(problem, target, q);
+            let mut scale = 1.0;
+            let mut accepted = false;
+            for _ in 0..=BACKTRACKS {
+                for i in 0..n {
+                    q[i] = self.q_old[i] + scale * self.best[i];
+                }
+                bx.clamp(q);
+                res = self.evaluate(problem, target, q);
+                if res < before || res < eps_lim {
+                    accepted = true;
+                    break;
+                }
+                scale *= 0.5;
+            }
+            if !accepted {
+                q.copy_from_slice(&self.q_old);
+                res = before;
+                break;
+            }
+            let step2 = scale * scale * self.best.iter().map(|v| v * v).sum::<f64>();
             // Gauss–Newton on a well-posed free set contracts fast; a poor contraction means the
             // free joints cannot do the task this tick (too few of them, or at a singularity).
             if res > POOR_CONTRACTION * before {
@@ -206,6 +225,16 @@ impl Saturation {
             // would gain little this tick (the tip lags, and catches up on the next ones).
             if !fitted || step2.sqrt() <= 1e-15 * (1.0 + q.iter().map(|v| v * v).sum::<f64>().sqrt()) {
                 break;
+            }
+        }
+        // The limits that hold the result: the sides of the box its joints end on.
+        let mut limited = Limited { scaled, ..Limited::default() };
+        for i in 0..n {
+            let near = |b: f64| (q[i] - b).abs() <= 1e-12 * (1.0 + b.abs());
+            if near(bx.lo[i]) {
+                limited = limited.union(bx.side_flags(i, true));
+            } else if near(bx.hi[i]) {
+                limited = limited.union(bx.side_flags(i, false));
             }
         }
         Outcome { met: res < eps_lim, residual: res, limited, iterations }

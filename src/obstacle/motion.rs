@@ -329,6 +329,17 @@ impl MotionSpec {
         })
     }
 
+    /// The motion as it really happens, for measuring clearances: a sensed motion (`samples`) without
+    /// its report rate and noise (the recorded poses themselves); every other kind unchanged.
+    pub fn truth(&self) -> MotionSpec {
+        match self {
+            MotionSpec::Samples { file, .. } => {
+                MotionSpec::Samples { file: file.clone(), rate_hz: None, noise: 0.0, seed: 0 }
+            }
+            other => other.clone(),
+        }
+    }
+
     /// Makes the relative file paths of this motion (the CSV of `samples`) relative to `dir`, e.g. the
     /// folder of the scenario file that names them; absolute paths and file-less kinds are unchanged.
     pub fn resolve_files(&mut self, dir: &FsPath) {

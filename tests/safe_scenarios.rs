@@ -1,0 +1,133 @@
+//! The scenarios of the safety suite: with the limits enforced, the commands keep the joint limits,
+//! the arm keeps clear, and the tip tracks to 1e-6 wherever the limits let it (elsewhere the lag is
+//! reported); the paper's unlimited method breaks the limits and the CLI says so. The Panda scenario
+//! reads `../shared/robots/panda.urdf` and is skipped, with a message, when it is absent.
+
+use std::process::Command;
+
+use elude::report::Summary;
+use elude::suite;
+
+fn run(name: &str, variant: &str) -> suite::RunOutput {
+    let s = suite::builtin(name).unwrap().resolve(Some(variant)).unwrap();
+    suite::run(&s).unwrap()
+}
+
+/// The acceptance of an enforced run: limits kept, clear, and every sample converged to 1e-6 or a
+/// reported lag.
+fn assert_enforced(name: &str, s: &Summary) {
+    assert!(s.limits_enforced, "{name}");
+    assert!(s.qdot_ratio_max <= 1.0, "{name}: {s:?}");
+    assert_eq!(s.position_limit_violations, 0, "{name}: {s:?}");
+    assert!(s.clearance_min.unwrap() > 0.0, "{name}: {s:?}");
+    assert!(s.ee_error_max_converged <= 1e-6, "{name}: {s:?}");
+    let lagging = s.statuses.get("lagging").copied().unwrap_or(0);
+    assert_eq!(s.not_converged, lagging, "{name}: {s:?}");
+    assert!(s.ee_error_max <= 1e-6 || (lagging > 0 && s.task_lag_max >= s.ee_error_max), "{name}: {s:?}");
+    assert!(s.limited_samples.any > 0, "{name}: the limits acted");
+}
+
+/// Without enforcement the same path breaks the limits, and the CLI warns.
+fn assert_paper_breaks_limits_and_warns(name: &str) {
+    let s = run(name, "paper").summary;
+    assert!(!s.limits_enforced);
+    assert!(s.qdot_ratio_max > 1.0 && s.position_limit_violations > 0, "{name}: {s:?}");
+    assert!(s.converged_all && s.ee_error_max <= 1e-6, "{name}: the paper's method tracks: {s:?}");
+    let out = std::env::temp_dir().join(format!("elude-safe-{name}-{}", std::process::id()));
+    let cli = Command::new(env!("CARGO_BIN_EXE_elude"))
+        .args(["run", name, "--variant", "paper", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(cli.status.success());
+    let stderr = String::from_utf8_lossy(&cli.stderr);
+    assert!(stderr.contains("broke the joint limits") && stderr.contains("not enforced"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn arm7_pose_sphere_keeps_limits_and_clearance() {
+    let avoid = run("arm7_pose_sphere", "avoid").summary;
+    assert_enforced("arm7_pose_sphere/avoid", &avoid);
+    assert_paper_breaks_limits_and_warns("arm7_pose_sphere");
+    let free = run("arm7_pose_sphere", "no_avoid").summary;
+    assert!(free.clearance_min.unwrap() < 0.0, "{free:?}");
+}
+
+#[test]
+fn panda_pose_sphere_keeps_limits_and_clearance() {
+    let file = suite::builtin("panda_pose_sphere").unwrap();
+    if let Some(missing) = file.missing_robot() {
+        eprintln!(
+            "panda_pose_sphere: SKIPPED: {} not found (the shared folder is absent)",
+            missing.display()
+        );
+        return;
+    }
+    let avoid = run("panda_pose_sphere", "avoid").summary;
+    assert_enforced("panda_pose_sphere/avoid", &avoid);
+    assert_paper_breaks_limits_and_warns("panda_pose_sphere");
+    let free = run("panda_pose_sphere", "no_avoid").summary;
+    assert!(free.clearance_min.unwrap() < 0.0, "{free:?}");
+}
+
+#[test]
+fn a_jump_and_an_out_of_reach_stretch_stay_bounded() {
+    let out = run("s3d_jump_reach", "avoid");
+    let s = &out.summary;
+    assert!(s.qdot_ratio_max <= 1.0 && s.position_limit_violations == 0, "{s:?}");
+    assert!(s.statuses["lagging"] > 100 && s.statuses["unreachable"] > 500, "{:?}", s.statuses);
+    let traj = &out.trajectory;
+    assert!(traj.q.iter().all(|v| v.is_finite()));
+    // Tracking resumes: the target is back at t = 3.5 s, the tip catches up within the velocity
+    // limits, and the last half second is converged to the tolerance.
+    let last = &traj.samples[traj.samples.len() - 500..];
+    assert!(last.iter().all(|x| x.error.position < 1e-6), "tracking resumed");
+    // Unlimited, the same path drives q far off.
+    let paper = run("s3d_jump_reach", "paper");
+    let far = paper.trajectory.q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(far > 100.0 && paper.summary.qdot_ratio_max > 1.0, "{far}");
+}
+
+#[test]
+fn a_sensed_sphere_is_avoided() {
+    let s = run("s3d_sensed_sphere", "avoid").summary;
+    assert_enforced("s3d_sensed_sphere/avoid", &s);
+    let free = run("s3d_sensed_sphere", "no_avoid").summary;
+    assert!(free.clearance_min.unwrap() < 0.0, "{free:?}");
+}
+
+/// A pose target with `rpy = [π, 0, 0]` (the tool pointing down): the recorded desired rotation
+/// vector has length π (not the 4e-4 of a log map that loses its axis at π) and the run tracks to
+/// 1e-6.
+#[test]
+fn a_tool_pointing_down_tracks_to_1e6() {
+    let text = r#"
+name = "down"
+dt = 0.001
+# The tip of arm7 at (0.5, 0, 0.45) with the rotation Rx(π), found by the controller itself.
+q0 = [-0.5272716685815073, 0.41761703534238115, 0.6859632147583119, -1.6893596250049352, -0.28697049998766583, 1.1376144250765816, -2.903251418203138]
+[robot]
+builtin = "arm7"
+[task]
+kind = "pose"
+rpy = [3.141592653589793, 0.0, 0.0]
+[path]
+kind = "line"
+from = [0.5, 0.0, 0.45]
+to = [0.5, 0.1, 0.4]
+duration = 1.0
+[[objective]]
+kind = "min_displacement"
+"#;
+    let file = elude::scenario::ScenarioFile::parse(text, "down", None).unwrap();
+    let out = suite::run(&file.resolve(None).unwrap()).unwrap();
+    let s = &out.summary;
+    assert!(s.converged_all && s.ee_error_max <= 1e-6 && s.ee_orientation_error_max <= 1e-6, "{s:?}");
+    let m = out.trajectory.m;
+    for k in 0..out.trajectory.samples.len() {
+        let r = &out.trajectory.xd[k * m + 3..k * m + 6];
+        let angle = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        approx::assert_relative_eq!(angle, std::f64::consts::PI, epsilon = 1e-12);
+    }
+}
