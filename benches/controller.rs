@@ -79,12 +79,20 @@ impl Loop {
 
 fn tails(id: &str, lp: &mut Loop, ticks: usize) {
     let mut times = Vec::with_capacity(ticks);
+    let mut kinds = Vec::with_capacity(ticks);
     let (mut converged, mut limited, mut worst) = (0usize, 0usize, 0.0f64);
     let (mut iterations, mut jacobians, mut position, mut velocity) = (0usize, 0usize, 0usize, 0usize);
     for _ in 0..ticks {
         let start = Instant::now();
         let t = black_box(lp.tick());
         times.push(start.elapsed().as_secs_f64() * 1e6);
+        kinds.push(if t.limited.any() {
+            2
+        } else if t.report.iterations > 0 {
+            1
+        } else {
+            0
+        });
         converged += (t.status == Status::Converged) as usize;
         limited += t.limited.any() as usize;
         position += t.limited.position as usize;
@@ -92,6 +100,27 @@ fn tails(id: &str, lp: &mut Loop, ticks: usize) {
         iterations += t.report.iterations;
         jacobians += t.report.jacobians;
         worst = worst.max(t.error.position);
+    }
+    if std::env::var("ELUDE_TAIL_SPLIT").is_ok() {
+        let mut plain: Vec<f64> =
+            times.iter().zip(&kinds).filter(|(_, k)| **k == 0).map(|(t, _)| *t).collect();
+        let mut corr: Vec<f64> =
+            times.iter().zip(&kinds).filter(|(_, k)| **k == 1).map(|(t, _)| *t).collect();
+        let mut lim: Vec<f64> = times.iter().zip(&kinds).filter(|(_, k)| **k == 2).map(|(t, _)| *t).collect();
+        for (name, v) in [("plain", &mut plain), ("corrected", &mut corr), ("limited", &mut lim)] {
+            v.sort_by(f64::total_cmp);
+            if !v.is_empty() {
+                let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+                eprintln!(
+                    "  {name}: {} ticks, p50 {:.2} p99 {:.2} p99.9 {:.2} max {:.2}",
+                    v.len(),
+                    q(0.5),
+                    q(0.99),
+                    q(0.999),
+                    v[v.len() - 1]
+                );
+            }
+        }
     }
     times.sort_by(f64::total_cmp);
     let q = |p: f64| times[((times.len() - 1) as f64 * p).round() as usize];
@@ -107,7 +136,42 @@ fn tails(id: &str, lp: &mut Loop, ticks: usize) {
     );
 }
 
+/// The machine's own tail: a fixed workload (forward kinematics of arm7, repeated to about the
+/// controller's median) timed one call at a time like the ticks. Its p99.9/p50 is what timer
+/// interrupts and scheduling alone add on this machine.
+fn floor(ticks: usize, target_us: f64) {
+    let chain = elude::robots::arm7();
+    let q = [0.1, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0];
+    let mut frames = vec![elude::kinematics::Frame::default(); 8];
+    let start = Instant::now();
+    for _ in 0..1000 {
+        elude::kinematics::forward(&chain, black_box(&q), &mut frames);
+    }
+    let per = start.elapsed().as_secs_f64() * 1e6 / 1000.0;
+    let reps = ((target_us / per).round() as usize).max(1);
+    let mut times = Vec::with_capacity(ticks);
+    for _ in 0..ticks {
+        let start = Instant::now();
+        for _ in 0..reps {
+            elude::kinematics::forward(&chain, black_box(&q), &mut frames);
+        }
+        black_box(&frames);
+        times.push(start.elapsed().as_secs_f64() * 1e6);
+    }
+    times.sort_by(f64::total_cmp);
+    let q = |p: f64| times[((times.len() - 1) as f64 * p).round() as usize];
+    eprintln!(
+        "machine floor (fixed workload): {ticks} calls: p50 {:.2} µs, p99 {:.2} µs, p99.9 {:.2} µs, max {:.2} µs; p99.9/p50 {:.2}",
+        q(0.5),
+        q(0.99),
+        q(0.999),
+        times[times.len() - 1],
+        q(0.999) / q(0.5)
+    );
+}
+
 fn controller(c: &mut Criterion) {
+    floor(100_000, 3.7);
     for arm in [Arm::Arm7, Arm::Panda] {
         let Some(mut lp) = Loop::new(arm, 10) else {
             common::panda_missing("controller/panda");

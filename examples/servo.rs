@@ -71,11 +71,13 @@ fn main() -> Result<(), elude::Error> {
     let (mut q_prev, mut clearance_min, mut error_max) = (built.q0.clone(), f64::INFINITY, 0.0f64);
     let mut last_report: Option<(f64, [f64; 3])> = None;
     let mut statuses = std::collections::BTreeMap::new();
+    // Chatter: a joint reversing at more than 90 % of its velocity limit from one tick to the next.
+    let (mut qd_prev, mut reversals) = (vec![0.0f64; built.q0.len()], 0usize);
     for k in 1..=ticks {
         let t = k as f64 * dt;
         // The sensor: every 1/30 s, the sphere's true position (sweeping past the forearm) plus
         // noise, with a velocity estimated from the last two reports.
-        if (t * 30.0).floor() > ((t - dt) * 30.0).floor() {
+        if (k * 30) / 1000 > ((k - 1) * 30) / 1000 {
             let s = (t / 10.0).min(1.0);
             let truth = [0.25, -0.6 + 1.0 * s, 0.9 - 0.15 * (std::f64::consts::PI * s).sin()];
             let seen: [f64; 3] = std::array::from_fn(|a| truth[a] + 0.002 * gaussian(&mut rng));
@@ -106,6 +108,13 @@ fn main() -> Result<(), elude::Error> {
             );
         }
         q_prev.copy_from_slice(c.q());
+        for (i, (a, b)) in c.qd().iter().zip(&qd_prev).enumerate() {
+            let fast = 0.9 * bounds.velocity[i];
+            if a.abs() > fast && b.abs() > fast && a * b < 0.0 {
+                reversals += 1;
+            }
+        }
+        qd_prev.copy_from_slice(c.qd());
         let clearance = tick.observation.clearance.expect("monitored");
         assert!(clearance > 0.0, "tick {k}: collision (clearance {clearance} m)");
         clearance_min = clearance_min.min(clearance);
@@ -118,7 +127,7 @@ fn main() -> Result<(), elude::Error> {
     println!(
         "{ticks} ticks at 1 kHz on arm7, sphere sensed at 30 Hz: limits kept at every tick, minimum exact clearance {clearance_min:.4} m, largest tip error of converged ticks {error_max:.2e} m"
     );
-    println!("statuses: {statuses:?}");
+    println!("statuses: {statuses:?}; joint reversals at > 90 % of the velocity limit: {reversals}");
     println!(
         "tick time: p50 {:.2} µs, p99 {:.2} µs, p99.9 {:.2} µs, max {:.2} µs",
         p(0.5),

@@ -151,6 +151,9 @@ struct SensedObstacle {
 /// Solutions kept for the extrapolated warm starts (the quadratic one needs three).
 const ROOTS: usize = 3;
 
+/// Bisection steps of the obstacle guard (the step is pulled back to within 2⁻¹⁰ of the boundary).
+const GUARD_BISECTIONS: usize = 10;
+
 /// The per-tick controller (see the module documentation).
 #[derive(Debug)]
 pub struct Controller {
@@ -175,6 +178,8 @@ pub struct Controller {
     /// `roots` (≤ [`ROOTS`]).
     rooted: usize,
     frames: Vec<Frame<f64>>,
+    guard_frames: Vec<Frame<f64>>,
+    guard_q: Vec<f64>,
     target: Target,
     obstacles: Vec<SensedObstacle>,
     poses: Vec<Pose>,
@@ -232,6 +237,8 @@ impl Controller {
             offsets: vec![0.0; ROOTS * n],
             work: vec![0.0; n],
             rooted: 0,
+            guard_frames: frames.clone(),
+            guard_q: q0.to_vec(),
             frames,
             target,
             obstacles: vec![],
@@ -479,6 +486,52 @@ impl Controller {
         self.rooted = (self.rooted + 1).min(ROOTS);
     }
 
+    /// The largest constraint value `max hᵢ` of the objective's constraint terms at `q` (frames into
+    /// `self.guard_frames`); `None` without constraints.
+    fn h_max(&mut self, q_is_command: bool, t: f64) -> Option<f64> {
+        let q = if q_is_command { &self.q } else { &self.guard_q };
+        forward(&self.problem.chain, q, &mut self.guard_frames);
+        let ctx = TermContext {
+            q,
+            frames: &self.guard_frames,
+            q_prev: &self.q_prev,
+            t,
+            chain: &self.problem.chain,
+        };
+        self.problem.objective.check(&ctx).h_max
+    }
+
+    /// The obstacle guard of a limited command: the limited step solves the task within the box but
+    /// knows nothing of the obstacles, so a command that would take the arm further into the
+    /// constraints' margins than `q_{k−1}` is (`max hᵢ` above `max(0, max hᵢ(q_{k−1}))`, with the
+    /// obstacles where they are now) is pulled back along the segment `q_{k−1} → q_k` (bisection) to
+    /// where it is not. Obstacle clearance then has priority over the task; returns whether the
+    /// command was pulled back. The segment lies in the (convex) tick box.
+    fn guard_obstacles(&mut self, t: f64) -> bool {
+        self.guard_q.copy_from_slice(&self.q_prev);
+        let Some(h_prev) = self.h_max(false, t) else { return false };
+        let allowed = h_prev.max(0.0);
+        if matches!(self.h_max(true, t), Some(h) if h <= allowed) {
+            return false;
+        }
+        // Bisection on α ∈ [0, 1]: α = 0 (q_{k−1}) is allowed, α = 1 is not.
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..GUARD_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            for i in 0..self.q.len() {
+                self.guard_q[i] = self.q_prev[i] + mid * (self.q[i] - self.q_prev[i]);
+            }
+            match self.h_max(false, t) {
+                Some(h) if h <= allowed => lo = mid,
+                _ => hi = mid,
+            }
+        }
+        for i in 0..self.q.len() {
+            self.q[i] = self.q_prev[i] + lo * (self.q[i] - self.q_prev[i]);
+        }
+        true
+    }
+
     /// One tick towards `target` (see the module documentation); the command is [`Controller::q`].
     pub fn step(&mut self, target: &Target) -> Tick {
         let mut faults = Faults::default();
@@ -507,10 +560,14 @@ impl Controller {
                 self.q.copy_from_slice(&self.q_solve);
             }
         } else {
-            // The limited step, from the clamped solution when there is one, else from q_{k−1}.
-            let reference = if solved { Some(&self.q_solve[..]) } else { None };
-            let start = if solved { &self.q_solve } else { &self.q_prev };
-            self.q.copy_from_slice(start);
+            // The limited step from q_{k−1}, pulled towards the solution in the null space. Without a
+            // converged solution, an unconverged iterate that lowered ‖ε‖ still guides the null-space
+            // motion (e.g. the inversion-free rule at N_max); a diverging one does not.
+            let progressed = report.status == Status::IterationLimit
+                && report.residual < report.initial_residual
+                && self.q_solve.iter().all(|v| v.is_finite());
+            let reference = if solved || progressed { Some(&self.q_solve[..]) } else { None };
+            self.q.copy_from_slice(&self.q_prev);
             let eps = self.solver.settings().eps_lim;
             let out = self.saturation.solve(&self.problem, &target, &self.bx, reference, eps, &mut self.q);
             limited = out.limited;
@@ -525,6 +582,12 @@ impl Controller {
                 };
             }
             limited = limited.union(self.bx.clamp(&mut self.q));
+            if self.guard_obstacles(t) {
+                limited.obstacle = true;
+                if status == Status::Converged {
+                    status = Status::Lagging;
+                }
+            }
             if self.bx.acceleration_dropped {
                 limited.acceleration = true;
             }

@@ -79,12 +79,15 @@ pub struct Limited {
     pub acceleration: bool,
     /// Even with the saturated joints the task step did not fit: the task was scaled, the tip lags.
     pub scaled: bool,
+    /// A limited command that would have moved the arm further into an obstacle constraint's margin
+    /// was pulled back (obstacle clearance before the task; see the controller).
+    pub obstacle: bool,
 }
 
 impl Limited {
     /// Whether any limit acted.
     pub fn any(self) -> bool {
-        self.position || self.velocity || self.acceleration || self.scaled
+        self.position || self.velocity || self.acceleration || self.scaled || self.obstacle
     }
 
     /// `position+velocity+…` (empty when none), as written to `trajectory.csv`.
@@ -95,6 +98,7 @@ impl Limited {
             (self.velocity, "velocity"),
             (self.acceleration, "acceleration"),
             (self.scaled, "scaled"),
+            (self.obstacle, "obstacle"),
         ] {
             if on {
                 parts.push(name);
@@ -110,6 +114,7 @@ impl Limited {
             velocity: self.velocity || other.velocity,
             acceleration: self.acceleration || other.acceleration,
             scaled: self.scaled || other.scaled,
+            obstacle: self.obstacle || other.obstacle,
         }
     }
 }
@@ -203,7 +208,7 @@ impl TickBox {
             position: side == Side::Position,
             velocity: side == Side::Velocity,
             acceleration: side == Side::Acceleration,
-            scaled: false,
+            ..Limited::default()
         }
     }
 }

@@ -8,7 +8,9 @@
 //! optimisation asked for (the extended model's solution, which already contains the null-space
 //! motion of the objective and of the obstacle constraints).
 //!
-//! From `q = clamp(q_ref)` (or the previous command when there is no solution), each iteration takes
+//! From the previous command `q = q_{k−1}` (the state the arm is in: starting from the clamped
+//! reference instead makes the iterates jump between corners of the box from tick to tick when the
+//! reference lies outside it), each iteration takes
 //!
 //! ```text
 //! S        saturated joints, held at their bound: δ_S = b_S − q_S
@@ -26,7 +28,8 @@
 //! iteration stops where it is): Gauss–Newton alone overshoots on large residuals, e.g. a stretched
 //! arm reaching for a target out of reach would chatter at its velocity limits. The task
 //! keeps priority over the secondary motion: `D_W d` is removed from the task directions, so the
-//! saturation limits the optimisation motion first. The iteration stops when `‖ε‖₂ < ε_lim`, when
+//! saturation limits the optimisation motion first. The first iteration runs even when `q` already
+//! meets the task, so the null-space motion is carried out. The iteration stops when `‖ε‖₂ < ε_lim`, when
 //! the step vanishes or contracts `‖ε‖₂` by less than half (the free joints cannot do the task this
 //! tick), or after [`MAX_ITERATIONS`]; every iterate lies in the box. Cost per
 //! iteration: one forward pass with frame derivatives (`O(n²)`) and at most `n + 1` Cholesky
@@ -85,6 +88,8 @@ pub struct Saturation {
     /// The bound a saturated joint is held at.
     sat_value: Vec<f64>,
     q_old: Vec<f64>,
+    /// The null-space part of the secondary motion of the current step.
+    null: Vec<f64>,
 }
 
 impl Saturation {
@@ -104,6 +109,7 @@ impl Saturation {
             at_lo: vec![false; n],
             sat_value: vec![0.0; n],
             q_old: vec![0.0; n],
+            null: vec![0.0; n],
         }
     }
 
@@ -155,7 +161,11 @@ impl Saturation {
         self.saturated.fill(false);
         let mut res = self.evaluate(problem, target, q);
         let mut iterations = 0;
-        while res.is_finite() && res >= eps_lim && iterations < MAX_ITERATIONS {
+        // The first iteration always runs when there is a reference: it carries the null-space motion
+        // even when q already meets the task.
+        let pull = reference.is_some();
+        while res.is_finite() && (res >= eps_lim || (pull && iterations == 0)) && iterations < MAX_ITERATIONS
+        {
             iterations += 1;
             for i in 0..n {
                 self.secondary[i] = self.q_ref[i].max(bx.lo[i]).min(bx.hi[i]) - q[i];
@@ -168,10 +178,14 @@ impl Saturation {
                 if !self.step_with_saturation(q, res) {
                     break;
                 }
+                // The task part decides the saturations; the secondary motion is then scaled to fit.
                 let (alpha, worst) = self.fitting_fraction(q, bx);
                 if alpha >= 1.0 {
                     fitted = true;
-                    self.best.copy_from_slice(&self.dq);
+                    let beta = self.null_fraction(q, bx);
+                    for i in 0..n {
+                        self.best[i] = self.dq[i] + beta * self.null[i];
+                    }
                     best_alpha = 1.0;
                     break;
                 }
@@ -204,7 +218,10 @@ impl Saturation {
                 }
                 bx.clamp(q);
                 res = self.evaluate(problem, target, q);
-                if res < before || res < eps_lim {
+                if res < before
+                    || res < eps_lim
+                    || (pull && iterations == 1 && res < 2.0 * before.max(eps_lim))
+                {
                     accepted = true;
                     break;
                 }
@@ -244,16 +261,27 @@ impl Saturation {
     /// damped system cannot be solved.
     fn step_with_saturation(&mut self, q: &[f64], res: f64) -> bool {
         let (n, m) = (self.n, self.m);
-        // rhs = −ε − D δ_S − D_W d ; δ_S to the bound for saturated joints, d for free ones.
+        // Task part: rhs = −ε − D δ_S (δ_S to the bound for saturated joints); null-space part of
+        // the secondary motion: rhs₂ = D_W d (d on the free joints).
         let mut rhs = [0.0; 6];
+        let mut rhs2 = [0.0; 6];
         for a in 0..m {
             rhs[a] = -self.eps[a];
         }
         for i in 0..n {
-            let delta = self.planned(i, q);
-            self.dq[i] = delta;
-            for a in 0..m {
-                rhs[a] -= self.d[a + m * i] * delta;
+            if self.saturated[i] {
+                let delta = self.sat_value[i] - q[i];
+                self.dq[i] = delta;
+                self.null[i] = 0.0;
+                for a in 0..m {
+                    rhs[a] -= self.d[a + m * i] * delta;
+                }
+            } else {
+                self.dq[i] = 0.0;
+                self.null[i] = self.secondary[i];
+                for a in 0..m {
+                    rhs2[a] += self.d[a + m * i] * self.secondary[i];
+                }
             }
         }
         // A = D_W D_Wᵀ + λ² I (m × m, row-major in a fixed array).
@@ -272,25 +300,39 @@ impl Saturation {
             }
             a_mat[r * 6 + r] += lambda2;
         }
-        if !cholesky_solve(&mut a_mat, m, &mut rhs) {
+        if !cholesky_factor(&mut a_mat, m) {
             return false;
         }
+        cholesky_apply(&a_mat, m, &mut rhs);
+        cholesky_apply(&a_mat, m, &mut rhs2);
         for i in 0..n {
             if !self.saturated[i] {
-                let mut s = 0.0;
+                let (mut s, mut s2) = (0.0, 0.0);
                 for a in 0..m {
                     s += self.d[a + m * i] * rhs[a];
+                    s2 += self.d[a + m * i] * rhs2[a];
                 }
                 self.dq[i] += s;
+                self.null[i] -= s2;
             }
         }
-        self.dq.iter().all(|v| v.is_finite())
+        self.dq.iter().chain(&self.null).all(|v| v.is_finite())
     }
 
-    /// The planned displacement of joint `i` before the task correction: to its bound when
-    /// saturated, the secondary motion when free.
-    fn planned(&self, i: usize, q: &[f64]) -> f64 {
-        if self.saturated[i] { self.sat_value[i] - q[i] } else { self.secondary[i] }
+    /// The largest `β ∈ [0, 1]` with `lo ≤ q + Δq_task + β Δq_null ≤ hi` (given that the task part
+    /// fits): how much of the secondary motion this step can carry.
+    fn null_fraction(&self, q: &[f64], bx: &TickBox) -> f64 {
+        let mut beta = 1.0f64;
+        for i in 0..self.n {
+            let x = q[i] + self.dq[i];
+            let b = self.null[i];
+            if b > 0.0 && x + b > bx.hi[i] {
+                beta = beta.min(((bx.hi[i] - x) / b).max(0.0));
+            } else if b < 0.0 && x + b < bx.lo[i] {
+                beta = beta.min(((bx.lo[i] - x) / b).max(0.0));
+            }
+        }
+        beta
     }
 
     /// The largest `α ∈ [0, 1]` with `lo ≤ q + α Δq ≤ hi` for the free joints, and the free joint
@@ -321,9 +363,9 @@ impl Saturation {
     }
 }
 
-/// Solves `A x = b` in place for a symmetric positive definite `A` (m × m, row stride 6) by
-/// Cholesky; `false` when `A` is not positive definite.
-fn cholesky_solve(a: &mut [f64; 36], m: usize, b: &mut [f64; 6]) -> bool {
+/// Cholesky factor `A = L Lᵀ` in place (lower triangle, row stride 6) of a symmetric positive
+/// definite m × m matrix; `false` when it is not positive definite.
+fn cholesky_factor(a: &mut [f64; 36], m: usize) -> bool {
     for j in 0..m {
         let mut s = a[j * 6 + j];
         for k in 0..j {
@@ -342,6 +384,11 @@ fn cholesky_solve(a: &mut [f64; 36], m: usize, b: &mut [f64; 6]) -> bool {
             a[i * 6 + j] = s / l;
         }
     }
+    true
+}
+
+/// Solves `L Lᵀ x = b` in place with the factor of [`cholesky_factor`].
+fn cholesky_apply(a: &[f64; 36], m: usize, b: &mut [f64; 6]) {
     for i in 0..m {
         let mut s = b[i];
         for k in 0..i {
@@ -356,5 +403,4 @@ fn cholesky_solve(a: &mut [f64; 36], m: usize, b: &mut [f64; 6]) -> bool {
         }
         b[i] = s / a[i * 6 + i];
     }
-    true
 }
