@@ -1,8 +1,9 @@
 //! A 1 kHz servo loop on the built-in 7-joint arm: the target pose (position and orientation) is
 //! known only at run time, a sphere is sensed at 30 Hz with 2 mm of noise, and the controller
 //! commands the joints within their URDF position and velocity limits while the whole arm avoids the
-//! sphere. It asserts that every command kept the limits and that the exact clearance stayed
-//! positive, and prints the tick time percentiles.
+//! sphere. It asserts that every command kept the limits, that the exact clearance stayed positive
+//! and that no joint chattered (reversed at more than 90 % of its velocity limit), and prints the
+//! tick time percentiles.
 //!
 //! ```sh
 //! cargo run --release --example servo
@@ -122,6 +123,7 @@ fn main() -> Result<(), elude::Error> {
             error_max = error_max.max(tick.error.position);
         }
     }
+    assert_eq!(reversals, 0, "joints chattered at their velocity limits");
     times.sort_by(f64::total_cmp);
     let p = |x: f64| times[((times.len() - 1) as f64 * x).round() as usize];
     println!(

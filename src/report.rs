@@ -64,6 +64,9 @@ pub struct Summary {
     pub limited_samples: LimitedCounts,
     /// Largest tip position error over the samples where a limit acted [m] (0 when none did).
     pub task_lag_max: f64,
+    /// Chatter: how often a joint reversed from one sample to the next while moving faster than 90 %
+    /// of its velocity limit both times (0 on a smooth run).
+    pub velocity_reversals: usize,
     /// 99th percentile of the wall time per sample [µs].
     pub time_per_sample_p99_us: f64,
     /// Largest wall time of a sample [µs].
@@ -118,6 +121,16 @@ impl Summary {
             for i in 0..n {
                 if b.velocity[i].is_finite() {
                     qdot_ratio_max = qdot_ratio_max.max(traj.qd(k, i).abs() / b.velocity[i]);
+                }
+            }
+        }
+        let mut velocity_reversals = 0;
+        for k in 2..traj.samples.len() {
+            for i in 0..n {
+                let (a, b) = (traj.qd(k - 1, i), traj.qd(k, i));
+                let fast = 0.9 * traj.bounds.velocity[i];
+                if a.abs() > fast && b.abs() > fast && a * b < 0.0 {
+                    velocity_reversals += 1;
                 }
             }
         }
@@ -182,6 +195,7 @@ impl Summary {
             limits_enforced: b.enforce,
             limited_samples,
             task_lag_max,
+            velocity_reversals,
             time_per_sample_p99_us: p99,
             time_per_sample_max_us: times.last().copied().unwrap_or(0.0),
         }

@@ -389,7 +389,12 @@ fn arm7_reaches_a_target_turned_by_pi_about_the_tool_axis() {
     // One solve from q0.
     let mut solver = Solver::new(&problem, settings, &q0).unwrap();
     let mut q = q0.clone();
-    let report = solver.solve(&mut problem, &target, &SampleInfo { k: 1, t: 1e-3, q_prev: &q0 }, &mut q);
+    let report = solver.solve(
+        &mut problem,
+        &target,
+        &SampleInfo { k: 1, t: 1e-3, q_prev: &q0, obstacles: &[] },
+        &mut q,
+    );
     let reached = elude::kinematics::tip_pose(&problem.chain, &q).unwrap();
     let err = Task::Pose.error(&target, &reached);
     let dq: Vec<f64> = q.iter().zip(&q0).map(|(a, b)| a - b).collect();
@@ -453,7 +458,12 @@ fn solver_starts_with_the_tip_at_a_half_turn_from_the_base_frame() {
         rotation: mat_mul(&tip.r, &axis_angle(&[0.6, 0.0, 0.8], 0.1)),
     };
     let mut q = q0.clone();
-    let report = solver.solve(&mut problem, &target, &SampleInfo { k: 1, t: 1e-3, q_prev: &q0 }, &mut q);
+    let report = solver.solve(
+        &mut problem,
+        &target,
+        &SampleInfo { k: 1, t: 1e-3, q_prev: &q0, obstacles: &[] },
+        &mut q,
+    );
     eprintln!("from a half-turn tip orientation: {report:?}");
     assert_eq!(report.status, Status::Converged, "{report:?}");
 }

@@ -25,6 +25,7 @@ fn assert_enforced(name: &str, s: &Summary) {
     assert_eq!(s.not_converged, lagging, "{name}: {s:?}");
     assert!(s.ee_error_max <= 1e-6 || (lagging > 0 && s.task_lag_max >= s.ee_error_max), "{name}: {s:?}");
     assert!(s.limited_samples.any > 0, "{name}: the limits acted");
+    assert_eq!(s.velocity_reversals, 0, "{name}: no chatter at the velocity limits: {s:?}");
 }
 
 /// Without enforcement the same path breaks the limits, and the CLI warns.

@@ -207,7 +207,7 @@ impl Controller {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(Error::parameter("dt", dt, "a finite tick period > 0 [s]"));
         }
-        if !(settings.sensor_timeout >= 0.0) {
+        if settings.sensor_timeout.is_nan() || settings.sensor_timeout < 0.0 {
             return Err(Error::parameter(
                 "sensor_timeout",
                 settings.sensor_timeout,

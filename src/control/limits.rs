@@ -230,7 +230,7 @@ impl Bounds {
                     format!("one value per joint ({n})"),
                 ));
             }
-            if let Some(i) = v.iter().position(|x| !(*x > 0.0)) {
+            if let Some(i) = v.iter().position(|x| x.is_nan() || *x <= 0.0) {
                 return Err(Error::parameter(
                     format!("limits.{name}[{i}]"),
                     v[i],
