@@ -403,9 +403,15 @@ fn arm7_reaches_a_target_turned_by_pi_about_the_tool_axis() {
     assert!(!matches!(report.status, Status::Singular | Status::NonFinite), "{report:?}");
     assert!(q.iter().all(|v| v.is_finite()));
 
-    // A tracker holding the tip position with the turned orientation.
+    // A tracker holding the tip position with the turned orientation, with the paper's unlimited
+    // method: the half turn in one sample (with the joint limits enforced it takes about a second,
+    // tested in tests/controller_faults.rs and tests/safe_scenarios.rs).
     let path = Path::Fixed { point: target.position, duration: 0.02 };
-    let traj = Tracker::new(problem, settings, path, 1e-3, &q0, Some(target.rotation)).unwrap().run();
+    let traj = Tracker::new(problem, settings, path, 1e-3, &q0, Some(target.rotation))
+        .unwrap()
+        .with_limits(&elude::control::LimitSettings::unenforced())
+        .unwrap()
+        .run();
     let statuses: Vec<(usize, &str, usize)> = traj.samples[1..]
         .iter()
         .map(|s| (s.k, s.status().map_or("-", |st| st.name()), s.report.map_or(0, |r| r.iterations)))

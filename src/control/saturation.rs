@@ -29,7 +29,8 @@
 //! arm reaching for a target out of reach would chatter at its velocity limits. The task
 //! keeps priority over the secondary motion: `D_W d` is removed from the task directions, so the
 //! saturation limits the optimisation motion first. The first iteration runs even when `q` already
-//! meets the task, so the null-space motion is carried out. The iteration stops when `‖ε‖₂ < ε_lim`, when
+//! meets the task, so the null-space motion is carried out; the later ones correct the task alone
+//! (`d = 0`), which Gauss–Newton does quadratically. The iteration stops when `‖ε‖₂ < ε_lim`, when
 //! the step vanishes or contracts `‖ε‖₂` by less than half (the free joints cannot do the task this
 //! tick), or after [`MAX_ITERATIONS`]; every iterate lies in the box. Cost per
 //! iteration: one forward pass with frame derivatives (`O(n²)`) and at most `n + 1` Cholesky
@@ -167,8 +168,12 @@ impl Saturation {
         while res.is_finite() && (res >= eps_lim || (pull && iterations == 0)) && iterations < MAX_ITERATIONS
         {
             iterations += 1;
+            // The secondary motion is taken in the first iteration only: moving along the null space
+            // at every iteration would add a second-order task error each time (of the order of
+            // |d|² times the curvature), and the later iterations would not converge below it.
             for i in 0..n {
-                self.secondary[i] = self.q_ref[i].max(bx.lo[i]).min(bx.hi[i]) - q[i];
+                self.secondary[i] =
+                    if iterations == 1 { self.q_ref[i].max(bx.lo[i]).min(bx.hi[i]) - q[i] } else { 0.0 };
             }
             // Saturation loop: at most n joints join S.
             self.saturated.fill(false);
@@ -235,7 +240,8 @@ impl Saturation {
             let step2 = scale * scale * self.best.iter().map(|v| v * v).sum::<f64>();
             // Gauss–Newton on a well-posed free set contracts fast; a poor contraction means the
             // free joints cannot do the task this tick (too few of them, or at a singularity).
-            if res > POOR_CONTRACTION * before {
+            // (Not after the first iteration of a pull: the null-space move may raise ‖ε‖ slightly.)
+            if res > POOR_CONTRACTION * before && !(pull && iterations == 1) {
                 break;
             }
             // A scaled step ends at the box in the direction the task needs: further iterations
