@@ -9,7 +9,9 @@
 //!
 //! After criterion's measurement, each arm runs 100 000 further ticks timed one by one and prints
 //! p50, p99, p99.9 and max [µs] (criterion reports the median of batches, not the tail of single
-//! ticks), with the statuses and limits seen. The Panda reads `../shared/robots/panda.urdf` and is
+//! ticks), with the statuses and limits seen; then the same 100 000 ticks from a fresh start five
+//! times, keeping each tick's fastest time (the controller's own tail, without the machine's
+//! interrupts); and, first, a fixed workload timed the same way (the machine's own tail). The Panda reads `../shared/robots/panda.urdf` and is
 //! skipped, with a message, when it is absent.
 
 use std::hint::black_box;
@@ -190,7 +192,34 @@ fn controller(c: &mut Criterion) {
         });
         g.finish();
         tails(&format!("controller/{id}"), &mut lp, 100_000);
+        intrinsic(&format!("controller/{id}"), || Loop::new(arm, 10).unwrap(), 100_000, 5);
     }
+}
+
+/// The controller's own tail: the loop is deterministic (same inputs, same work at every tick), so
+/// `runs` fresh runs of `ticks` ticks are timed tick by tick and each tick keeps its fastest time;
+/// an interrupt or a preemption then only shows if it hit the same tick in every run. Prints the
+/// percentiles of those per-tick minima.
+fn intrinsic(id: &str, make: impl Fn() -> Loop, ticks: usize, runs: usize) {
+    let mut best = vec![f64::INFINITY; ticks];
+    for _ in 0..runs {
+        let mut lp = make();
+        for b in best.iter_mut() {
+            let start = Instant::now();
+            black_box(lp.tick());
+            *b = b.min(start.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    best.sort_by(f64::total_cmp);
+    let q = |p: f64| best[((best.len() - 1) as f64 * p).round() as usize];
+    eprintln!(
+        "{id}: per-tick minimum of {runs} runs ({ticks} ticks): p50 {:.2} µs, p99 {:.2} µs, p99.9 {:.2} µs, max {:.2} µs; p99.9/p50 {:.2}",
+        q(0.5),
+        q(0.99),
+        q(0.999),
+        best[best.len() - 1],
+        q(0.999) / q(0.5)
+    );
 }
 
 fn config() -> Criterion {

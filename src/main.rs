@@ -221,6 +221,13 @@ fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<Run
             if s.limits_enforced { " within its limits" } else { " in one sample, unlimited" }
         );
     }
+    let obstructed = s.statuses.get("obstructed").copied().unwrap_or(0);
+    if obstructed > 0 {
+        eprintln!(
+            "warning: {}: at {obstructed} samples the arm was inside an obstacle's margin and the solve could not converge (status obstructed)",
+            scenario.label()
+        );
+    }
     let lagging = s.statuses.get("lagging").copied().unwrap_or(0);
     let unreachable = s.statuses.get("unreachable").copied().unwrap_or(0);
     if lagging + unreachable > 0 {

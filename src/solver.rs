@@ -189,6 +189,11 @@ pub enum Status {
     /// the limits in a damped way and stays at the nearest reachable point it finds. (A singular,
     /// stalled or non-finite solve keeps its own status.)
     Unreachable,
+    /// Set by the controller: the solve did not converge while an obstacle constraint is violated at
+    /// the command (the arm is inside an obstacle's margin: it started there, or the obstacle moved
+    /// into it). There the penalty's optimality rows cannot vanish to ε_lim in floating point, and
+    /// the solver's own status (stalled, iteration limit) would hide the cause.
+    Obstructed,
 }
 
 impl Status {
@@ -202,6 +207,7 @@ impl Status {
             Status::NonFinite => "non_finite",
             Status::Lagging => "lagging",
             Status::Unreachable => "unreachable",
+            Status::Obstructed => "obstructed",
         }
     }
 }

@@ -120,12 +120,15 @@ fn an_obstacle_teleported_inside_the_arm_is_reported_and_the_limits_hold() {
     let f = r.c.frames();
     let inside: Vec3<f64> = std::array::from_fn(|a| 0.5 * (f[3].p[a] + f[5].p[a]));
     r.c.set_obstacle_pose(0, &ball(inside), None).unwrap();
-    let mut collided = 0;
+    let (mut collided, mut obstructed) = (0, 0);
     for _ in 0..500 {
         let t = r.tick(&target);
         collided += t.faults.collision as usize;
+        obstructed += (t.status == Status::Obstructed) as usize;
+        assert!(t.status != Status::Stalled, "the cause is named, not the symptom: {t:?}");
     }
     assert!(collided > 0, "the monitor reports the collision");
+    assert!(obstructed > 0, "the status names the obstacle");
 }
 
 #[test]
@@ -214,4 +217,31 @@ fn a_non_finite_target_is_refused_and_the_last_one_kept() {
     let mut skew = good;
     skew.rotation[1][1] = 0.5;
     assert!(r.tick(&skew).faults.target_refused);
+}
+
+/// The target's twist, when the loop gives it, predicts the first iterate: with the previous-solution
+/// warm start (no extrapolation), the first-iterate residual along a moving target falls tenfold.
+#[test]
+fn a_target_velocity_predicts_the_first_iterate() {
+    let first_residuals = |with_velocity: bool| -> f64 {
+        let mut r = Rig::new();
+        let mut initial = vec![];
+        for k in 1..=400 {
+            let t = k as f64 * 1e-3;
+            let w = 2.0 * std::f64::consts::PI * 0.5;
+            let target = r.at([0.0, 0.05 * (w * t).sin(), 0.0]);
+            let v = [0.0, 0.05 * w * (w * t).cos(), 0.0, 0.0, 0.0, 0.0];
+            // A fresh start each tick (no extrapolation history): a reset keeps q.
+            let q = r.c.q().to_vec();
+            r.c.reset(&q).unwrap();
+            let tick =
+                if with_velocity { r.c.step_with_velocity(&target, Some(&v)) } else { r.c.step(&target) };
+            initial.push(tick.report.initial_residual);
+        }
+        initial.sort_by(f64::total_cmp);
+        initial[initial.len() / 2]
+    };
+    let (plain, predicted) = (first_residuals(false), first_residuals(true));
+    eprintln!("median first-iterate residual: {plain:.3e} without, {predicted:.3e} with the target velocity");
+    assert!(predicted < 0.1 * plain, "{predicted:e} vs {plain:e}");
 }

@@ -436,11 +436,11 @@ impl Controller {
     ///
     /// whose error is the truncation error alone: the offsets do not feed back (extrapolating the
     /// roots alone along ker J would double them from tick to tick).
-    fn extrapolate_warm_start(&mut self) {
+    fn extrapolate_warm_start(&mut self) -> bool {
         let mode = self.solver.settings().warm_start;
         let h = mode.history();
         if h == 0 || self.rooted < h + 1 {
-            return;
+            return false;
         }
         let n = self.q.len();
         let k = self.k; // the tick about to be solved
@@ -462,6 +462,37 @@ impl Controller {
             for (q, d) in self.q_solve.iter_mut().zip(&self.work) {
                 *q += d;
             }
+        }
+        true
+    }
+
+    /// The first-order prediction `q_{k−1} + Δq` with `D Δq = −v dt` (`D = ∂ε/∂q` of the last
+    /// evaluation, least-norm solution) for a target moving with twist `v` (the first `m` entries:
+    /// `[vx, vy, vz, ωx, ωy, ωz]` [m/s, rad/s], base frame; planar tasks read `vx, vy`).
+    fn predict_with_velocity(&mut self, v: &[f64; 6]) {
+        let m = self.problem.task.dim();
+        let n = self.q.len();
+        let d = self.solver.extended().task_jacobian();
+        if v[..m].iter().any(|x| !x.is_finite()) || d.len() != m * n || d.iter().any(|x| !x.is_finite()) {
+            return;
+        }
+        let mut a = [0.0; 36];
+        for r in 0..m {
+            for c in 0..m {
+                a[r * 6 + c] = (0..n).map(|j| d[r + m * j] * d[c + m * j]).sum::<f64>();
+            }
+            a[r * 6 + r] += 1e-12;
+        }
+        if !super::saturation::cholesky_factor(&mut a, m) {
+            return;
+        }
+        let mut rhs = [0.0; 6];
+        for r in 0..m {
+            rhs[r] = -v[r] * self.dt;
+        }
+        super::saturation::cholesky_apply(&a, m, &mut rhs);
+        for j in 0..n {
+            self.q_solve[j] += (0..m).map(|r| d[r + m * j] * rhs[r]).sum::<f64>();
         }
     }
 
@@ -534,6 +565,16 @@ impl Controller {
 
     /// One tick towards `target` (see the module documentation); the command is [`Controller::q`].
     pub fn step(&mut self, target: &Target) -> Tick {
+        self.step_with_velocity(target, None)
+    }
+
+    /// [`Controller::step`] with the target's twist `velocity = [vx, vy, vz, ωx, ωy, ωz]` [m/s,
+    /// rad/s] (base frame) when the loop knows it: whenever the extrapolated warm start has no
+    /// history (the first ticks, after a tick without a converged solution, or with
+    /// [`WarmStart::Previous`]), the first iterate is the first-order prediction
+    /// `q_{k−1} + Δq`, `D Δq = −v dt`, instead of `q_{k−1}`. The equations solved and the stopping
+    /// test are unchanged; only the number of corrections is.
+    pub fn step_with_velocity(&mut self, target: &Target, velocity: Option<&[f64; 6]>) -> Tick {
         let mut faults = Faults::default();
         if valid_target(target) {
             self.target = *target;
@@ -548,7 +589,11 @@ impl Controller {
         self.q_prev.copy_from_slice(&self.q);
         self.bounds.tick_box(&self.q_prev, &self.qd, self.dt, &mut self.bx);
         self.q_solve.copy_from_slice(&self.q);
-        self.extrapolate_warm_start();
+        if !self.extrapolate_warm_start() {
+            if let Some(v) = velocity {
+                self.predict_with_velocity(v);
+            }
+        }
         let sample = SampleInfo { k, t, q_prev: &self.q_prev, obstacles: &self.poses };
         let report = self.solver.solve(&mut self.problem, &target, &sample, &mut self.q_solve);
         let solved = report.status == Status::Converged && self.q_solve.iter().all(|v| v.is_finite());
@@ -614,6 +659,13 @@ impl Controller {
             None => Observation::default(),
         };
         faults.collision = observation.clearance.is_some_and(|c| c < 0.0);
+        // Inside an obstacle's margin the barrier's optimality rows cannot vanish: name that cause
+        // rather than the solver's symptom (stalled, iteration limit).
+        if check.violated > 0
+            && matches!(status, Status::Stalled | Status::IterationLimit | Status::Unreachable)
+        {
+            status = Status::Obstructed;
+        }
         Tick { k, t, status, report, limited, error, observation, faults, violated: check.violated }
     }
 }

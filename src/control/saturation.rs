@@ -371,7 +371,7 @@ impl Saturation {
 
 /// Cholesky factor `A = L Lᵀ` in place (lower triangle, row stride 6) of a symmetric positive
 /// definite m × m matrix; `false` when it is not positive definite.
-fn cholesky_factor(a: &mut [f64; 36], m: usize) -> bool {
+pub(crate) fn cholesky_factor(a: &mut [f64; 36], m: usize) -> bool {
     for j in 0..m {
         let mut s = a[j * 6 + j];
         for k in 0..j {
@@ -394,7 +394,7 @@ fn cholesky_factor(a: &mut [f64; 36], m: usize) -> bool {
 }
 
 /// Solves `L Lᵀ x = b` in place with the factor of [`cholesky_factor`].
-fn cholesky_apply(a: &[f64; 36], m: usize, b: &mut [f64; 6]) {
+pub(crate) fn cholesky_apply(a: &[f64; 36], m: usize, b: &mut [f64; 6]) {
     for i in 0..m {
         let mut s = b[i];
         for k in 0..i {
