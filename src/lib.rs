@@ -20,6 +20,7 @@ pub mod scalar;
 pub mod scenario;
 pub mod scene;
 pub mod solver;
+pub mod srdf;
 pub mod suite;
 pub mod task;
 pub mod tracker;
