@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod linalg;
 pub mod nullspace;
 pub mod objective;
+pub mod pair_distance;
 pub mod path;
 pub mod penalty;
 pub mod scalar;
