@@ -45,12 +45,13 @@
 //!   (finite). Parallel segments *offset along their axis* (no overlap) have unique closest points,
 //!   two ends, and exact derivatives. Above the threshold the line–line formula is used at any angle:
 //!   its error in `sᵤ` is `≈ ε/θ` relative, which moves the distance by `≈ ε‖d₁‖` only, and its
-//!   derivatives are the true ones (the Hessian grows like `1/(θ‖d‖)` near parallel, as the
-//!   distance's does);
+//!   derivatives are the true ones: with interior closest points at a gap `g`, the Hessian grows
+//!   like `max(1, g/(θ‖d‖))/(θ‖d‖)` near parallel, as the distance's does (an out-of-plane tilt `φ`
+//!   turns the common normal by `φ/θ`); with clamped closest points it stays of order `1/d`;
 //! * **degenerate segments** (`‖d‖² ≤` [`DEGENERATE_LEN2`]): treated as the point `p`;
 //! * **touching skeletons** (`‖x₁ − x₂‖ = 0`): the distance is a cone there. When both closest points
-//!   are interior, the skeleton distance is `|r·n|/‖n‖` (the line–line distance), which is computed in
-//!   that form: it is exact to every order on both sides, and at exactly 0 the `+` side is returned
+//!   are interior, the skeleton distance is `|w·n|/‖n‖` (`w = x₁ − x₂`; identically the line–line
+//!   distance `|r·n|/‖n‖`), which is computed in that form: it is exact to every order on both sides, and at exactly 0 the `+` side is returned
 //!   (a one-sided gradient `±n/‖n‖`, which is in the subdifferential). Otherwise `‖x₁ − x₂‖` is
 //!   computed with `sqrt` only above [`CONTACT_EPS`]; below, its real value is returned with zero
 //!   derivatives (`0` is in the subdifferential of a cone at its apex).
@@ -200,16 +201,19 @@ fn skeleton<T: Scalar>(
 ) -> (T, T) {
     let d1 = sub(q1, p1);
     let d2 = sub(q2, p2);
-    if cl.kind == ClosestKind::Interior {
-        // line–line distance r·n/‖n‖ (‖n‖ > 0 here): smooth through contact on each side
-        let n = cross(&d1, &d2);
-        let sd = dot(&sub(p1, p2), &n) / dot(&n, &n).sqrt();
-        let d = if sd.re() < 0.0 { -sd } else { sd };
-        return (d, sd * sd);
-    }
     let x1 = add_scaled(p1, cl.s, &d1);
     let x2 = add_scaled(p2, cl.t, &d2);
     let w = sub(&x1, &x2);
+    if cl.kind == ClosestKind::Interior {
+        // The signed line–line distance w·n/‖n‖ (‖n‖ > 0 here), identically r·n/‖n‖ since
+        // d₁·n ≡ d₂·n ≡ 0: smooth through contact on each side. Projecting w (not r) keeps the
+        // rounding error of n̂ (≈ ε/θ) multiplied by ‖w‖ instead of ‖r‖, and removes the in-plane
+        // error of s, t to first order.
+        let n = cross(&d1, &d2);
+        let sd = dot(&w, &n) / dot(&n, &n).sqrt();
+        let d = if sd.re() < 0.0 { -sd } else { sd };
+        return (d, sd * sd);
+    }
     (norm_away_from_contact(&w), dot(&w, &w))
 }
 

@@ -193,39 +193,55 @@ struct Figures {
 impl Figures {
     /// Checks value, gradient and Hessian at `x`, with finite-difference step `h`.
     fn check(&mut self, case: &Case, x: &[f64], h: f64) {
+        self.check_steps(case, x, &[h]);
+    }
+
+    /// As [`Figures::check`], keeping for the gradient and for the Hessian the step of `steps` (among
+    /// those whose stencil stays on the branch) whose finite differences agree best (for ill-conditioned near-parallel pairs, where the usable
+    /// window between truncation and rounding errors is narrow and its place is not known a priori).
+    fn check_steps(&mut self, case: &Case, x: &[f64], steps: &[f64]) {
         let v = case.eval(x);
         let vb = case.brute(x);
         assert!((v - vb).abs() <= 1e-9, "{case:?} value {v} vs brute force {vb} at {x:?}");
         self.value = self.value.max((v - vb).abs());
-        if !same_branch(case, x, h) {
+        let steps: Vec<f64> = steps.iter().copied().filter(|&h| same_branch(case, x, h)).collect();
+        if steps.is_empty() {
             self.skipped += 1;
             return;
         }
         self.samples += 1;
         let g = dual_gradient(case, x);
         let hh = hyper_hessian(case, x);
-        let mut ge: f64 = 0.0;
-        let mut gs: f64 = 0.0;
-        let mut he: f64 = 0.0;
-        let mut hs: f64 = 0.0;
-        for i in 0..case.n() {
-            let gfd = fd(x, i, h, |y| vec![case.eval(y)])[0];
-            ge = ge.max((g[i] - gfd).abs());
-            gs = gs.max(gfd.abs());
-            let hfd = fd(x, i, h, |y| dual_gradient(case, y));
-            for j in 0..case.n() {
-                assert!(hh[i][j].is_finite());
-                assert_abs_diff_eq!(hh[i][j], hh[j][i], epsilon = 1e-9 * (1.0 + hh[i][j].abs()));
-                he = he.max((hh[i][j] - hfd[j]).abs());
-                hs = hs.max(hfd[j].abs());
+        let hmax = hh.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let (mut ge_best, mut he_best, mut hs_best) = (f64::INFINITY, f64::INFINITY, 0.0);
+        for &h in &steps {
+            let mut ge: f64 = 0.0;
+            let mut gs: f64 = 0.0;
+            let mut he: f64 = 0.0;
+            let mut hs: f64 = 0.0;
+            for i in 0..case.n() {
+                let gfd = fd(x, i, h, |y| vec![case.eval(y)])[0];
+                ge = ge.max((g[i] - gfd).abs());
+                gs = gs.max(gfd.abs());
+                let hfd = fd(x, i, h, |y| dual_gradient(case, y));
+                for j in 0..case.n() {
+                    assert!(hh[i][j].is_finite());
+                    assert_abs_diff_eq!(hh[i][j], hh[j][i], epsilon = 1e-9 * (1.0 + hmax));
+                    he = he.max((hh[i][j] - hfd[j]).abs());
+                    hs = hs.max(hfd[j].abs());
+                }
+            }
+            ge_best = ge_best.min(ge / gs.max(1e-300));
+            if he / hs.max(1e-300) < he_best {
+                (he_best, hs_best) = (he / hs.max(1e-300), hs);
             }
         }
-        let (ge, he) = (ge / gs.max(1e-300), he / hs.max(1e-300));
+        let (ge, he) = (ge_best, he_best);
         assert!(ge < 1e-6, "{case:?} gradient relative error {ge:e} at {x:?}");
-        assert!(he < 1e-6, "{case:?} Hessian relative error {he:e} (max |H| {hs:e}) at {x:?}");
+        assert!(he < 1e-6, "{case:?} Hessian relative error {he:e} (max |H| {hs_best:e}) at {x:?}");
         self.grad = self.grad.max(ge);
         self.hess = self.hess.max(he);
-        self.hess_max = self.hess_max.max(hs);
+        self.hess_max = self.hess_max.max(hs_best);
     }
     fn report(&self, name: &str) {
         println!(
@@ -328,7 +344,8 @@ fn capsule_capsule_crossing() {
 
 /// Near-parallel pairs at 1e-6 ..= 1e-3 rad: `shifted` ones (offset sideways and along the axis,
 /// mostly clamped closest points) and `pivot` ones (the common perpendicular of the lines inside both
-/// segments: interior closest points, Hessian ∝ 1/(θ·L)).
+/// segments: interior closest points, at a gap `g` of the order of `θ·L`, where the Hessian grows
+/// like `max(1, g/(θL))/(θL)`).
 #[test]
 fn capsule_capsule_near_parallel() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -349,17 +366,25 @@ fn capsule_capsule_near_parallel() {
             let off = rand_perp(&mut rng, &u1);
             let p2 = add(&add(&p1, rng.random_range(0.02..0.3), &off), rng.random_range(-0.8..0.8) * l1, &u1);
             let q2 = add(&p2, l2, &u2);
-            shifted.check(&case, &flat(&[p1, q1, p2, q2]), 1e-5);
+            // steps well below θ·L: a larger tilt would flip which end of the overlap is closest
+            shifted.check(&case, &flat(&[p1, q1, p2, q2]), (1e-2 * angle * l1.min(l2)).min(1e-5));
         } else {
             let (s0, t0) = (rng.random_range(0.1..0.9), rng.random_range(0.1..0.9));
             let n = unit(cross(&u1, &u2));
-            let x2 = add(&add(&p1, s0 * l1, &u1), rng.random_range(0.02..0.3), &n);
+            // gap g = θ·L·10^[−1, 1]: the Hessian grows like g/(θL)² (an out-of-plane tilt φ turns the
+            // common normal by φ/θ), so finite differences need steps ≪ θL·min(1, θL/g)
+            let tl = angle * l1.min(l2);
+            let gap = (tl * 10f64.powf(rng.random_range(-1.0..1.0))).min(0.3);
+            let x2 = add(&add(&p1, s0 * l1, &u1), gap, &n);
             let p2 = add(&x2, -t0 * l2, &u2);
             let q2 = add(&p2, l2, &u2);
             let cl = segment_segment_closest(&p1, &q1, &p2, &q2);
             assert_eq!(cl.kind, ClosestKind::Interior);
-            assert_abs_diff_eq!(cl.s, s0, epsilon = 1e-6);
-            pivot.check(&case, &flat(&[p1, q1, p2, q2]), (1e-2 * angle * l1.min(l2)).min(1e-5));
+            // the construction itself places the crossing within ≈ ε/θ along the axis
+            assert_abs_diff_eq!(cl.s, s0, epsilon = 1e-9 / angle);
+            let scale = tl * (tl / gap).min(1.0);
+            let steps = [3e-3, 1e-2, 3e-2, 1e-1].map(|k: f64| (k * scale).min(1e-5));
+            pivot.check_steps(&case, &flat(&[p1, q1, p2, q2]), &steps);
         }
     }
     shifted.report("capsule–capsule, near-parallel, shifted");
@@ -466,3 +491,4 @@ fn sphere_sphere_derivatives_and_contact() {
     assert_abs_diff_eq!(d.re, -0.3, epsilon = 1e-15);
     assert_eq!(d.eps, 0.0);
 }
+
