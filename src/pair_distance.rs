@@ -157,11 +157,8 @@ pub fn segment_segment_closest<T: Scalar>(
     let n = cross(&d1, &d2);
     let nn = dot(&n, &n);
     let parallel = nn.re() <= PARALLEL_EPS * a.re() * e.re();
-    let (mut s, mut clamped) = if parallel {
-        (T::zero(), false)
-    } else {
-        clamp01(dot(&n, &cross(&d2, &r)) / nn)
-    };
+    let (mut s, mut clamped) =
+        if parallel { (T::zero(), false) } else { clamp01(dot(&n, &cross(&d2, &r)) / nn) };
     let tu = (b * s + f) / e;
     let t = if tu.re() < 0.0 {
         s = clamp01(-cc / a).0;
@@ -219,23 +216,13 @@ fn skeleton<T: Scalar>(
 
 /// Squared distance `‖x₁ − x₂‖²` [m²] between segments `[p1, q1]` and `[p2, q2]`: smooth through
 /// contact of the segments (see the module docs).
-pub fn segment_segment_distance2<T: Scalar>(
-    p1: &Vec3<T>,
-    q1: &Vec3<T>,
-    p2: &Vec3<T>,
-    q2: &Vec3<T>,
-) -> T {
+pub fn segment_segment_distance2<T: Scalar>(p1: &Vec3<T>, q1: &Vec3<T>, p2: &Vec3<T>, q2: &Vec3<T>) -> T {
     let cl = segment_segment_closest(p1, q1, p2, q2);
     skeleton(p1, q1, p2, q2, &cl).1
 }
 
 /// Distance `‖x₁ − x₂‖` [m] between segments `[p1, q1]` and `[p2, q2]`.
-pub fn segment_segment_distance<T: Scalar>(
-    p1: &Vec3<T>,
-    q1: &Vec3<T>,
-    p2: &Vec3<T>,
-    q2: &Vec3<T>,
-) -> T {
+pub fn segment_segment_distance<T: Scalar>(p1: &Vec3<T>, q1: &Vec3<T>, p2: &Vec3<T>, q2: &Vec3<T>) -> T {
     let cl = segment_segment_closest(p1, q1, p2, q2);
     skeleton(p1, q1, p2, q2, &cl).0
 }

@@ -48,7 +48,8 @@ fn min01(f: impl Fn(f64) -> f64, samples: usize) -> f64 {
             (best, bi) = (v, i);
         }
     }
-    let (mut lo, mut hi) = ((bi.max(1) - 1) as f64 / samples as f64, ((bi + 1).min(samples)) as f64 / samples as f64);
+    let (mut lo, mut hi) =
+        ((bi.max(1) - 1) as f64 / samples as f64, ((bi + 1).min(samples)) as f64 / samples as f64);
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
     let (mut f1, mut f2) = (f(x1), f(x2));
@@ -111,7 +112,15 @@ impl Case {
     }
     /// The branch: the states (0, interior, 1) of the closest-point parameters.
     fn branch(&self, x: &[f64]) -> (u8, u8) {
-        let st = |v: f64| if v == 0.0 { 0 } else if v == 1.0 { 2 } else { 1 };
+        let st = |v: f64| {
+            if v == 0.0 {
+                0
+            } else if v == 1.0 {
+                2
+            } else {
+                1
+            }
+        };
         match self {
             Case::CapCap { .. } => {
                 let cl = segment_segment_closest(&v3(x, 0), &v3(x, 1), &v3(x, 2), &v3(x, 3));
@@ -133,7 +142,8 @@ impl Case {
 fn dual_gradient(case: &Case, x: &[f64]) -> Vec<f64> {
     (0..case.n())
         .map(|i| {
-            let xd: Vec<Dual64> = (0..case.n()).map(|k| Dual64::new(x[k], f64::from(u8::from(k == i)))).collect();
+            let xd: Vec<Dual64> =
+                (0..case.n()).map(|k| Dual64::new(x[k], f64::from(u8::from(k == i)))).collect();
             case.eval(&xd).eps
         })
         .collect()
@@ -146,7 +156,14 @@ fn hyper_hessian(case: &Case, x: &[f64]) -> Vec<Vec<f64>> {
             (0..n)
                 .map(|j| {
                     let xd: Vec<HyperDual64> = (0..n)
-                        .map(|k| HyperDual64::new(x[k], f64::from(u8::from(k == i)), f64::from(u8::from(k == j)), 0.0))
+                        .map(|k| {
+                            HyperDual64::new(
+                                x[k],
+                                f64::from(u8::from(k == i)),
+                                f64::from(u8::from(k == j)),
+                                0.0,
+                            )
+                        })
                         .collect();
                     let v = case.eval(&xd);
                     assert_abs_diff_eq!(v.re, case.eval(x), epsilon = 1e-14);
@@ -287,14 +304,18 @@ fn capsule_capsule_general_poses() {
     let mut fig = Figures::default();
     let mut kinds = [0usize; 4];
     for _ in 0..300 {
-        let (p1, q1, p2, q2) = (rand_point(&mut rng), rand_point(&mut rng), rand_point(&mut rng), rand_point(&mut rng));
+        let (p1, q1, p2, q2) =
+            (rand_point(&mut rng), rand_point(&mut rng), rand_point(&mut rng), rand_point(&mut rng));
         let (r1, r2) = radii(&mut rng);
         let kind = segment_segment_closest(&p1, &q1, &p2, &q2).kind;
         kinds[kind as usize] += 1;
         fig.check(&Case::CapCap { r1, r2 }, &flat(&[p1, q1, p2, q2]), 1e-5);
     }
     fig.report("capsule–capsule, general");
-    assert!(kinds[ClosestKind::Interior as usize] > 30 && kinds[ClosestKind::Clamped as usize] > 30, "{kinds:?}");
+    assert!(
+        kinds[ClosestKind::Interior as usize] > 30 && kinds[ClosestKind::Clamped as usize] > 30,
+        "{kinds:?}"
+    );
 }
 
 #[test]
@@ -329,7 +350,9 @@ fn capsule_capsule_crossing() {
             assert!(g.iter().all(|v| v.is_finite()) && g.iter().any(|v| *v != 0.0));
             assert!(hyper_hessian(&case, &x).iter().flatten().all(|v| v.is_finite()));
             // the squared skeleton distance is smooth there: zero gradient
-            let x2d = |i: usize| -> Vec<Dual64> { (0..12).map(|k| Dual64::new(x[k], f64::from(u8::from(k == i)))).collect() };
+            let x2d = |i: usize| -> Vec<Dual64> {
+                (0..12).map(|k| Dual64::new(x[k], f64::from(u8::from(k == i)))).collect()
+            };
             for i in 0..12 {
                 let xd = x2d(i);
                 let d2 = segment_segment_distance2(&v3(&xd, 0), &v3(&xd, 1), &v3(&xd, 2), &v3(&xd, 3));
@@ -432,7 +455,11 @@ fn parallel_threshold_and_degenerate_values() {
         let angle = [0.0, 1e-14, 1e-13, 1e-12, 1e-11, 1e-9, 1e-7][rng.random_range(0..7)];
         let u2 = tilt(&u1, &w, angle);
         let q1 = add(&p1, 0.5, &u1);
-        let p2 = add(&add(&p1, rng.random_range(-0.3..0.3), &u1), rng.random_range(0.0..0.2), &rand_perp(&mut rng, &u1));
+        let p2 = add(
+            &add(&p1, rng.random_range(-0.3..0.3), &u1),
+            rng.random_range(0.0..0.2),
+            &rand_perp(&mut rng, &u1),
+        );
         let q2 = add(&p2, rng.random_range(0.1..0.6), &u2);
         let d = segment_segment_distance(&p1, &q1, &p2, &q2);
         assert_abs_diff_eq!(d, brute_segments(&p1, &q1, &p2, &q2), epsilon = 1e-9);
@@ -491,4 +518,3 @@ fn sphere_sphere_derivatives_and_contact() {
     assert_abs_diff_eq!(d.re, -0.3, epsilon = 1e-15);
     assert_eq!(d.eps, 0.0);
 }
-
