@@ -85,6 +85,21 @@ pub enum Error {
         /// The links without a radius, one entry per body (`a+b` when a body holds several links).
         links: Vec<String>,
     },
+    /// A `<mesh>` file was found in none of the places its filename can name.
+    #[error(
+        "link '{link}': <mesh filename=\"{uri}\"> not found; tried: {}{}",
+        if .tried.is_empty() { "nothing (no package path given; pass one, e.g. --package-path DIR)".to_string() }
+        else { .tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ") },
+        if .uri.starts_with("package://") { "; package:// URIs resolve to <package root>/NAME/rest for each package root" } else { "" }
+    )]
+    MeshNotFound {
+        /// The filename as written in the URDF.
+        uri: String,
+        /// The link whose `<collision>` names it.
+        link: String,
+        /// Every path tried, in order.
+        tried: Vec<PathBuf>,
+    },
     /// A file could not be read. The message includes the operating system's, so it is not also
     /// given as [`std::error::Error::source`].
     #[error("cannot read {}: {error}", .path.display())]

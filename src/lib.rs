@@ -3,6 +3,7 @@
 
 pub mod accuracy;
 pub mod avoidance;
+pub mod bodies;
 pub mod chain;
 pub mod chainrule;
 pub mod control;

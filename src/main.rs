@@ -59,6 +59,11 @@ enum Command {
         /// Tip link (default: the only leaf).
         #[arg(long)]
         tip: Option<String>,
+        /// Package root for `package://NAME/rest` mesh URIs (looked up as DIR/NAME/rest), repeatable,
+        /// tried in order. With at least one, a collision body that cannot be loaded is an error;
+        /// without, the report says why the bodies are missing.
+        #[arg(long = "package-path", value_name = "DIR")]
+        package_path: Vec<PathBuf>,
     },
     /// Print the tip pose and geometric Jacobian of a URDF chain at a configuration, as JSON.
     Fk {
@@ -94,8 +99,15 @@ fn real_main() -> Result<()> {
     match cli.command.unwrap_or(Command::Suite { out: "elude-out".into(), only: vec![] }) {
         Command::Suite { out, only } => run_suite(&out, &only),
         Command::Run { file, variant, out } => run_file(&file, variant.as_deref(), out),
-        Command::Inspect { file, root, tip } => {
-            let report = elude::urdf::inspect_file(&file, root.as_deref(), tip.as_deref())?;
+        Command::Inspect { file, root, tip, package_path } => {
+            let strict = !package_path.is_empty();
+            let report = elude::urdf::inspect_file_with_bodies(
+                &file,
+                root.as_deref(),
+                tip.as_deref(),
+                &package_path,
+                strict,
+            )?;
             println!("{report}");
             Ok(())
         }

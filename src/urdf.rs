@@ -29,7 +29,9 @@
 
 use std::collections::{HashMap, HashSet};
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use crate::bodies::{Body, Enclosing};
 
 use crate::chain::Chain;
 use crate::error::{Error, Result};
@@ -64,16 +66,49 @@ pub fn load_file(
     load_str(&text, &file_label(path), root, tip, locked)
 }
 
-/// Describes the chain that [`load_str`] would build with no locked joints.
+/// Describes the chain that [`load_str`] would build with no locked joints (collision bodies not
+/// read: [`ChainReport::bodies`] is `None`).
 pub fn inspect_str(text: &str, source: &str, root: Option<&str>, tip: Option<&str>) -> Result<ChainReport> {
     let chain = load_str(text, source, root, tip, &[])?;
-    Ok(ChainReport { source: source.to_string(), chain })
+    Ok(ChainReport { source: source.to_string(), chain, bodies: None })
 }
 
 /// Describes the chain in a URDF file (see [`inspect_str`]).
 pub fn inspect_file(path: &Path, root: Option<&str>, tip: Option<&str>) -> Result<ChainReport> {
     let text = read(path)?;
     inspect_str(&text, &file_label(path), root, tip)
+}
+
+/// [`inspect_file`] with the collision bodies and their enclosing sets
+/// ([`crate::bodies::load_bodies`], meshes looked up in `package_path` and the file's folder).
+///
+/// With `strict`, a body that cannot be loaded is an error; otherwise the report says why the bodies
+/// are missing ([`ChainReport::bodies`] holds `Err(message)`).
+pub fn inspect_file_with_bodies(
+    path: &Path,
+    root: Option<&str>,
+    tip: Option<&str>,
+    package_path: &[PathBuf],
+    strict: bool,
+) -> Result<ChainReport> {
+    let text = read(path)?;
+    let mut report = inspect_str(&text, &file_label(path), root, tip)?;
+    let loaded =
+        crate::bodies::load_bodies(&text, &report.source, &report.chain, package_path, path.parent())
+            .and_then(|parts| {
+                parts
+                    .into_iter()
+                    .map(|bodies| {
+                        bodies.into_iter().map(|b| b.enclosing().map(|e| (b, e))).collect::<Result<Vec<_>>>()
+                    })
+                    .collect::<Result<Vec<_>>>()
+            });
+    report.bodies = Some(match loaded {
+        Ok(parts) => Ok(parts),
+        Err(e) if !strict => Err(e.to_string()),
+        Err(e) => return Err(e),
+    });
+    Ok(report)
 }
 
 /// A loaded chain with the document it came from; its [`Display`](fmt::Display) is the text of
@@ -84,6 +119,11 @@ pub struct ChainReport {
     pub source: String,
     /// The chain.
     pub chain: Chain,
+    /// The collision bodies per part (`[0]` the base, `[k + 1]` actuated joint `k`, as
+    /// [`crate::bodies::load_bodies`]) with their enclosing sets; `Err` says why they could not be
+    /// loaded; `None` when not asked for.
+    #[expect(clippy::type_complexity, reason = "parts of bodies with their enclosing sets")]
+    pub bodies: Option<std::result::Result<Vec<Vec<(Body, Enclosing)>>, String>>,
 }
 
 /// Forward kinematics of the tip at `q` as JSON, in the base (root link) frame:
@@ -669,6 +709,33 @@ impl fmt::Display for ChainReport {
                 write!(f, "{} collision radius {} m", if l.inertial.is_some() { "," } else { ":" }, num(r))?;
             }
             writeln!(f)?;
+        }
+        match &self.bodies {
+            None => {}
+            Some(Err(m)) => writeln!(f, "collision bodies: not loaded: {m}")?,
+            Some(Ok(parts)) => {
+                let n: usize = parts.iter().map(Vec::len).sum();
+                writeln!(
+                    f,
+                    "collision bodies ({n}; frames: base for links before q0, else the moving frame of the \
+                     link's joint):"
+                )?;
+                for (k, part) in parts.iter().enumerate() {
+                    let frame = if k == 0 { "base".to_string() } else { format!("q{}", k - 1) };
+                    for (b, e) in part {
+                        writeln!(
+                            f,
+                            "  {frame:>6}  {}: {} {} at {} ({})",
+                            b.link,
+                            b.shape.kind(),
+                            b.shape.size(),
+                            vec3(&b.origin.trans),
+                            b.source
+                        )?;
+                        writeln!(f, "          enclosing: {}", e.describe())?;
+                    }
+                }
+            }
         }
         Ok(())
     }
