@@ -293,7 +293,7 @@ impl Body {
             .iter()
             .map(|p| enc.excess(&self.to_joint(p)))
             .fold(f64::NEG_INFINITY, f64::max);
-        if !(worst <= CONTAINMENT_TOLERANCE) {
+        if worst.is_nan() || worst > CONTAINMENT_TOLERANCE {
             return Err(Error::parameter(
                 format!("enclosing set of link '{}' ({})", self.link, self.source),
                 worst,
@@ -474,7 +474,7 @@ fn read_mesh(path: &Path, scale: [f64; 3]) -> std::result::Result<Shape, String>
     let points: Vec<[f64; 3]> = hv.iter().map(|v| [v.x, v.y, v.z]).collect();
     let extent = points.iter().flat_map(|p| p.iter()).fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
     let vol = hull_volume(&points, &ht);
-    if ht.len() < 4 || !(vol > 1e-9 * extent.powi(3)) {
+    if ht.len() < 4 || vol.is_nan() || vol <= 1e-9 * extent.powi(3) {
         return Err(degenerate());
     }
     Ok(Shape::Mesh { points, triangles: ht })

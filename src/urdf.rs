@@ -25,7 +25,8 @@
 //! * Link data: [`Link::inertial`] comes from `<inertial>` (absent, or mass and inertia all zero, means
 //!   none); [`Link::collision_radius`] from the first `<collision>` whose geometry is a cylinder, a
 //!   capsule or a sphere (boxes and meshes are ignored, so a scene with obstacles then needs a default
-//!   radius: [`crate::error::Error::LinkRadius`]). Link data is checked only for links on the chain.
+//!   radius: [`crate::error::Error::LinkRadius`]); the full collision geometry, meshes and boxes included,
+//!   is read by [`crate::bodies::load_bodies`]. Link data is checked only for links on the chain.
 
 use std::collections::{HashMap, HashSet};
 use std::fmt;

@@ -345,3 +345,27 @@ fn norm(a: &[f64; 3]) -> f64 {
 fn lerp(a: &[f64; 3], d: &[f64; 3], s: f64) -> [f64; 3] {
     [a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]]
 }
+
+#[test]
+fn inspect_lists_bodies_with_a_package_path() {
+    let Some(dir) = shared() else { return };
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_elude"))
+            .args(["inspect", dir.join("panda.urdf").to_str().unwrap(), "--tip", "panda_hand_tcp"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = run(&["--package-path", "/nonexistent", "--package-path", dir.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("links on the chain, root first:"), "{text}");
+    assert!(text.contains("collision bodies (9;"), "{text}");
+    assert_eq!(text.matches("volume ratio").count(), 9, "{text}");
+    // Without a package path the report says why; with a wrong one it is an error naming the path.
+    let text = String::from_utf8_lossy(&run(&[]).stdout).into_owned();
+    assert!(text.contains("collision bodies: not loaded:"), "{text}");
+    let out = run(&["--package-path", "/nonexistent"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/example-robot-data"));
+}

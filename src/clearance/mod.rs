@@ -39,9 +39,9 @@
 //!   one-parameter circles of normals for cylinders and cones (minimised by dense sampling and
 //!   golden-section search, accurate to about 1e-12 m).
 //!
-//! parry3d-f64 is built without its `alloc` feature here, so EPA, `ConvexPolyhedron` and
-//! `SharedShape` are unavailable; the depth computation above replaces EPA, and polyhedra are a
-//! brute-force hull (facet planes, edges) behind parry's `SupportMap` trait.
+//! This module does not use parry's EPA, `ConvexPolyhedron` or `SharedShape` (parry's `alloc`
+//! feature is on only for the mesh hulls of [`crate::bodies`]); the depth computation above replaces
+//! EPA, and polyhedra are a brute-force hull (facet planes, edges) behind parry's `SupportMap` trait.
 //!
 //! # Superquadrics themselves
 //!
