@@ -217,12 +217,18 @@ fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<Run
     }
     let s = &output.summary;
     if s.qdot_ratio_max > 1.0 || s.position_limit_violations > 0 {
+        let mut broken = vec![];
+        if s.qdot_ratio_max > 1.0 {
+            broken.push(format!("joint speeds up to {:.2}× their limit", s.qdot_ratio_max));
+        }
+        if s.position_limit_violations > 0 {
+            broken.push(format!("{} samples outside a position range", s.position_limit_violations));
+        }
         eprintln!(
-            "warning: {}: the commands broke the joint limits{}: velocity up to {:.2}× its limit, {} samples outside a position range",
+            "warning: {}: the commands broke the joint limits{}: {}",
             scenario.label(),
             if s.limits_enforced { "" } else { " (limits not enforced)" },
-            s.qdot_ratio_max,
-            s.position_limit_violations
+            broken.join(", ")
         );
     }
     if s.ee_error_initial > 1e-6 {
