@@ -606,9 +606,11 @@ impl Controller {
             }
         } else {
             // The limited step from q_{k−1}, pulled towards the solution in the null space. Without a
-            // converged solution, an unconverged iterate that lowered ‖ε‖ still guides the null-space
-            // motion (e.g. the inversion-free rule at N_max); a diverging one does not.
+            // converged solution, the inversion-free rule's iterate at N_max still guides the
+            // null-space motion when it lowered ‖ε‖ (its steps are small descent steps); Newton's
+            // unconverged iterates can be anywhere (a target out of reach) and do not.
             let progressed = report.status == Status::IterationLimit
+                && self.solver.settings().rule == crate::solver::Rule::InversionFree
                 && report.residual < report.initial_residual
                 && self.q_solve.iter().all(|v| v.is_finite());
             let reference = if solved || progressed { Some(&self.q_solve[..]) } else { None };

@@ -19,9 +19,10 @@
 //! Δq       = δ_S + Δq_free
 //! ```
 //!
-//! (`λ² = λ₀² + c‖ε‖²`: a damped least-squares step, small at a regular configuration near the
-//! target, large far from it or at a singularity, so an unreachable target is approached in a
-//! damped way). If `q + Δq` leaves the box, the free joint that leaves it first joins `S` and the step
+//! (`λ² = λ₀² + c‖ε‖²`, `c = 1` [1/m²]: a damped least-squares step, negligible at a regular
+//! configuration near the target (‖ε‖ ~ 1e-4 m per tick gives λ² ~ 1e-8), strong far from it, so
+//! an unreachable target is approached in a damped way instead of through the large, sign-flipping
+//! steps that Gauss–Newton takes along the small singular directions of a stretched arm). If `q + Δq` leaves the box, the free joint that leaves it first joins `S` and the step
 //! is recomputed; when no free set makes the whole step fit, the largest fitting fraction `α Δq` of
 //! the best set is taken (the task is scaled: the tip lags and catches up on later ticks; the tick's
 //! iterations end there). A step that does not lower `‖ε‖₂` is halved (up to 5 times, else the
@@ -56,7 +57,7 @@ const BACKTRACKS: usize = 5;
 const LAMBDA0_SQ: f64 = 1e-10;
 
 /// Damping growth with the residual: `λ² = λ₀² + c ‖ε‖²`.
-const DAMPING_GAIN: f64 = 1e-2;
+const DAMPING_GAIN: f64 = 1.0;
 
 /// How the limited step ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
