@@ -19,10 +19,11 @@
 //! Δq       = δ_S + Δq_free
 //! ```
 //!
-//! (`λ² = λ₀² + c‖ε‖²`, `c = 1` [1/m²]: a damped least-squares step, negligible at a regular
-//! configuration near the target (‖ε‖ ~ 1e-4 m per tick gives λ² ~ 1e-8), strong far from it, so
-//! an unreachable target is approached in a damped way instead of through the large, sign-flipping
-//! steps that Gauss–Newton takes along the small singular directions of a stretched arm). If `q + Δq` leaves the box, the free joint that leaves it first joins `S` and the step
+//! (`λ² = λ₀² + c‖ε‖²`: a damped least-squares step, negligible at a regular configuration near the
+//! target; `c = 1e-2` [1/m²] when the extended model found a solution (the tip catches up at full
+//! speed after a jump), `c = 1` without one (a target out of reach: it is approached in a damped
+//! way instead of through the large, sign-flipping steps that Gauss–Newton takes along the small
+//! singular directions of a stretched arm). If `q + Δq` leaves the box, the free joint that leaves it first joins `S` and the step
 //! is recomputed; when no free set makes the whole step fit, the largest fitting fraction `α Δq` of
 //! the best set is taken (the task is scaled: the tip lags and catches up on later ticks; the tick's
 //! iterations end there). A step that does not lower `‖ε‖₂` is halved (up to 5 times, else the
@@ -57,7 +58,11 @@ const BACKTRACKS: usize = 5;
 const LAMBDA0_SQ: f64 = 1e-10;
 
 /// Damping growth with the residual: `λ² = λ₀² + c ‖ε‖²`.
-const DAMPING_GAIN: f64 = 1.0;
+const DAMPING_GAIN: f64 = 1e-2;
+
+/// The damping gain without a reference solution (a target out of reach): stronger, see the module
+/// docs.
+const DAMPING_GAIN_UNREACHABLE: f64 = 1.0;
 
 /// How the limited step ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,6 +97,8 @@ pub struct Saturation {
     q_old: Vec<f64>,
     /// The null-space part of the secondary motion of the current step.
     null: Vec<f64>,
+    /// Whether the current solve has a reference solution.
+    pull: bool,
 }
 
 impl Saturation {
@@ -112,6 +119,7 @@ impl Saturation {
             sat_value: vec![0.0; n],
             q_old: vec![0.0; n],
             null: vec![0.0; n],
+            pull: false,
         }
     }
 
@@ -166,6 +174,7 @@ impl Saturation {
         // The first iteration always runs when there is a reference: it carries the null-space motion
         // even when q already meets the task.
         let pull = reference.is_some();
+        self.pull = pull;
         while res.is_finite() && (res >= eps_lim || (pull && iterations == 0)) && iterations < MAX_ITERATIONS
         {
             iterations += 1;
@@ -292,7 +301,8 @@ impl Saturation {
             }
         }
         // A = D_W D_Wᵀ + λ² I (m × m, row-major in a fixed array).
-        let lambda2 = LAMBDA0_SQ + DAMPING_GAIN * res * res;
+        let gain = if self.pull { DAMPING_GAIN } else { DAMPING_GAIN_UNREACHABLE };
+        let lambda2 = LAMBDA0_SQ + gain * res * res;
         let mut a_mat = [0.0; 36];
         for r in 0..m {
             for c in 0..=r {
