@@ -107,33 +107,7 @@ fn controller_allocations() -> (usize, usize, usize) {
     use elude::control::{Controller, ControllerSettings};
     use elude::obstacle::motion::Pose;
     use elude::task::Target;
-    let text = r#"
-name = "loop"
-dt = 0.001
-q0 = [0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0]
-[robot]
-builtin = "arm7"
-[task]
-kind = "pose"
-[path]
-kind = "fixed"
-point = [0.6042412922969826, 0.18220461804698368, 0.4202220328723224]
-duration = 1.0
-[solver]
-jacobian = "reuse"
-warm_start = "quadratic"
-[[objective]]
-kind = "min_displacement"
-[[obstacles]]
-name = "ball"
-shape = { kind = "sphere", r = 0.08 }
-pose = { xyz = [0.2, -0.6, 1.1] }
-[[obstacles.constraints]]
-kind = "euclidean"
-margin = 0.05
-weight = 0.01
-penalty = { kind = "limited_internal", h0 = -0.2 }
-"#;
+    let text = include_str!("data/arm7_sphere_loop.toml");
     let built = elude::scenario::ScenarioFile::parse(text, "loop", None)
         .unwrap()
         .resolve(None)
