@@ -18,12 +18,12 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use elude::avoidance::obstacle::motion::Pose;
 use elude::control::{Controller, ControllerSettings, LimitSettings};
-use elude::extended::Problem;
-use elude::objective::{MinDisplacement, Objective};
-use elude::obstacle::motion::Pose;
-use elude::solver::{JacobianPolicy, Settings, Status, WarmStart};
-use elude::task::{Target, Task};
+use elude::inverse::extended::Problem;
+use elude::inverse::objective::{MinDisplacement, Objective};
+use elude::inverse::solver::{JacobianPolicy, Settings, Status, WarmStart};
+use elude::inverse::task::{Target, Task};
 
 mod common;
 use common::Arm;
@@ -142,12 +142,12 @@ fn tails(id: &str, lp: &mut Loop, ticks: usize) {
 /// controller's median) timed one call at a time like the ticks. Its p99.9/p50 is what timer
 /// interrupts and scheduling alone add on this machine.
 fn floor(ticks: usize, target_us: f64) {
-    let chain = elude::robots::arm7();
+    let chain = elude::model::robots::arm7();
     let q = [0.1, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0];
-    let mut frames = vec![elude::kinematics::Frame::default(); 8];
+    let mut frames = vec![elude::kinematics::forward::Frame::default(); 8];
     let start = Instant::now();
     for _ in 0..1000 {
-        elude::kinematics::forward(&chain, black_box(&q), &mut frames);
+        elude::kinematics::forward::forward(&chain, black_box(&q), &mut frames);
     }
     let per = start.elapsed().as_secs_f64() * 1e6 / 1000.0;
     let reps = ((target_us / per).round() as usize).max(1);
@@ -155,7 +155,7 @@ fn floor(ticks: usize, target_us: f64) {
     for _ in 0..ticks {
         let start = Instant::now();
         for _ in 0..reps {
-            elude::kinematics::forward(&chain, black_box(&q), &mut frames);
+            elude::kinematics::forward::forward(&chain, black_box(&q), &mut frames);
         }
         black_box(&frames);
         times.push(start.elapsed().as_secs_f64() * 1e6);

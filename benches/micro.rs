@@ -11,15 +11,15 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use elude::extended::{EvalContext, Extended};
-use elude::kinematics::{Frame, forward, jacobian};
-use elude::task::Target;
-use elude::tracker::Tracker;
+use elude::control::tracker::Tracker;
+use elude::inverse::extended::{EvalContext, Extended};
+use elude::inverse::task::Target;
+use elude::kinematics::forward::{Frame, forward, jacobian};
 
 mod common;
 use common::Arm;
 
-fn kernels(c: &mut Criterion, id: &str, t: &Tracker, rotation: elude::scalar::Mat3<f64>) {
+fn kernels(c: &mut Criterion, id: &str, t: &Tracker, rotation: elude::kinematics::scalar::Mat3<f64>) {
     let p = t.problem();
     let q = t.q().to_vec();
     let n = p.dof();
@@ -60,7 +60,7 @@ fn kernels(c: &mut Criterion, id: &str, t: &Tracker, rotation: elude::scalar::Ma
 
 fn micro(c: &mut Criterion) {
     let t = common::scenario("s61_euclid_limited", "avoid");
-    kernels(c, "4r_s61", &t, elude::scalar::IDENTITY);
+    kernels(c, "4r_s61", &t, elude::kinematics::scalar::IDENTITY);
     for arm in [Arm::Arm7, Arm::Panda] {
         let Some(chain) = arm.chain() else {
             common::panda_missing("micro/panda");
@@ -69,7 +69,7 @@ fn micro(c: &mut Criterion) {
         let q0 = arm.q0();
         let (_, r0) = common::tip(&chain, &q0);
         for obstacles in [0, 10] {
-            let t = common::arm_tracker(&chain, &q0, obstacles, elude::solver::Settings::default());
+            let t = common::arm_tracker(&chain, &q0, obstacles, elude::inverse::solver::Settings::default());
             kernels(c, &format!("{}_{obstacles}obs", arm.name()), &t, r0);
         }
     }

@@ -6,8 +6,8 @@
 //! * `4r/<scenario>/<variant>`: the built-in 4R scenarios, Newton and inversion-free;
 //! * `arm6d/<arm>/<obstacles>`: 6-D pose tracking on `arm7` and the Panda with 0, 1, 10 and 100
 //!   superquadric obstacles (see `common::arm_tracker`); `<obstacles>_predict`: the same with the
-//!   quadratic warm start ([`elude::solver::WarmStart::Quadratic`]); `<obstacles>_reuse`: with
-//!   Newton's Jacobian reuse ([`elude::solver::JacobianPolicy::Reuse`]); `<obstacles>_fast`: both;
+//!   quadratic warm start ([`elude::inverse::solver::WarmStart::Quadratic`]); `<obstacles>_reuse`: with
+//!   Newton's Jacobian reuse ([`elude::inverse::solver::JacobianPolicy::Reuse`]); `<obstacles>_fast`: both;
 //!   the 4R `newton_predict`, `newton_reuse` and `newton_fast` are the scenario variants `predict`,
 //!   `reuse` and `fast`;
 //! * `arm6d/<arm>/10_internal[_predict|_fast]`: the 10 obstacles with the internal penalty, so that
@@ -25,16 +25,16 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use elude::avoidance::{ConstraintKind, MarginMode, ObstacleConstraint};
-use elude::extended::Problem;
-use elude::objective::{MinDisplacement, Objective};
-use elude::obstacle::motion::{Pose, Static};
-use elude::obstacle::superquadric::Superquadric;
-use elude::path::Path;
-use elude::penalty::Penalty;
-use elude::solver::{JacobianPolicy, Settings, WarmStart};
-use elude::task::Task;
-use elude::tracker::Tracker;
+use elude::avoidance::constraint::{ConstraintKind, MarginMode, ObstacleConstraint};
+use elude::avoidance::obstacle::motion::{Pose, Static};
+use elude::avoidance::obstacle::superquadric::Superquadric;
+use elude::avoidance::penalty::Penalty;
+use elude::control::path::Path;
+use elude::control::tracker::Tracker;
+use elude::inverse::extended::Problem;
+use elude::inverse::objective::{MinDisplacement, Objective};
+use elude::inverse::solver::{JacobianPolicy, Settings, WarmStart};
+use elude::inverse::task::Task;
 use k::prelude::*;
 
 mod common;
@@ -101,7 +101,13 @@ fn samples_arm(c: &mut Criterion) {
         for (label, settings) in [("", Settings::default()), ("_predict", predict), ("_fast", fast)] {
             let (chain, q0) = (chain.clone(), arm.q0());
             let build: Build = Box::new(move || {
-                common::arm_tracker_with(&chain, &q0, 10, settings, elude::penalty::Penalty::Internal)
+                common::arm_tracker_with(
+                    &chain,
+                    &q0,
+                    10,
+                    settings,
+                    elude::avoidance::penalty::Penalty::Internal,
+                )
             });
             bench_tracker(c, "arm6d", &format!("{}/10_internal{label}", arm.name()), build);
         }
@@ -119,7 +125,7 @@ fn planar_q0(n: usize) -> Vec<f64> {
 /// (0.9, −0.3)) with Euclidean constraints on every link (margin 0.1 m, limited internal penalty
 /// h₀ = −0.2, weight 0.006).
 pub fn planar_tracker(n: usize) -> Tracker {
-    let chain = elude::robots::builtin(&format!("planar_{n}r")).unwrap();
+    let chain = elude::model::robots::builtin(&format!("planar_{n}r")).unwrap();
     let q0 = planar_q0(n);
     let (p0, _) = common::tip(&chain, &q0);
     let radius = 1.0 / std::f64::consts::PI;
@@ -235,7 +241,7 @@ impl Peer {
 }
 
 /// The targets of a path, samples 1…K, as k isometries with a fixed rotation.
-fn targets(path: &Path, dt: f64, rotation: &elude::scalar::Mat3<f64>) -> Vec<k::Isometry3<f64>> {
+fn targets(path: &Path, dt: f64, rotation: &elude::kinematics::scalar::Mat3<f64>) -> Vec<k::Isometry3<f64>> {
     let r = rotation;
     let m = k::nalgebra::Matrix3::new(
         r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
@@ -286,7 +292,7 @@ fn peer_k(c: &mut Criterion) {
         "tip_joint",
         &q0,
         true,
-        targets(&path, 0.001, &elude::scalar::IDENTITY),
+        targets(&path, 0.001, &elude::kinematics::scalar::IDENTITY),
     );
     check_same_tip(&peer, &t4.problem().chain, &q0);
     bench_peer(c, "4r_circle", peer);

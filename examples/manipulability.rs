@@ -8,13 +8,13 @@
 //! Run with `cargo run --release --example manipulability`.
 
 use elude::Chain;
-use elude::extended::Problem;
-use elude::objective::{MinDisplacement, Objective, Term, TermContext};
-use elude::path::Path;
-use elude::scalar::Scalar;
-use elude::solver::{Settings, Status};
-use elude::task::Task;
-use elude::tracker::Tracker;
+use elude::control::path::Path;
+use elude::control::tracker::Tracker;
+use elude::inverse::extended::Problem;
+use elude::inverse::objective::{MinDisplacement, Objective, Term, TermContext};
+use elude::inverse::solver::{Settings, Status};
+use elude::inverse::task::Task;
+use elude::kinematics::scalar::Scalar;
 
 /// `φ = −det(J Jᵀ)` for a planar arm with joints about z [m⁴].
 #[derive(Debug)]
@@ -42,12 +42,12 @@ impl Term for Manipulability {
 }
 
 fn manipulability(chain: &Chain, q: &[f64]) -> f64 {
-    let j = elude::kinematics::jacobian(chain, q).unwrap();
+    let j = elude::kinematics::forward::jacobian(chain, q).unwrap();
     let j = j.rows(0, 2);
     (j * j.transpose()).determinant()
 }
 
-fn run(objective: Objective) -> (elude::tracker::Trajectory, Chain) {
+fn run(objective: Objective) -> (elude::control::tracker::Trajectory, Chain) {
     let chain = Chain::planar(&[0.5; 4], 0.05).unwrap();
     let q0 = [0.0, 0.3, 0.8682793757156588, 1.6465052572677625];
     let path = Path::Circle {

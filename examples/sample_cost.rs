@@ -5,8 +5,8 @@
 //! `cargo run --release --example sample_cost -- s61_euclid_limited avoid [repeats]`
 //! `cargo run --release --example sample_cost -- path/to/file.toml [variant] [repeats]`
 
-use elude::scenario::ScenarioFile;
-use elude::tracker::Tracker;
+use elude::control::tracker::Tracker;
+use elude::runs::scenario::ScenarioFile;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -16,7 +16,7 @@ fn main() -> anyhow::Result<()> {
     let file = if name.ends_with(".toml") {
         ScenarioFile::load(std::path::Path::new(name))?
     } else {
-        elude::suite::builtin(name)?
+        elude::runs::suite::builtin(name)?
     };
     let scenario = file.resolve(variant)?;
     let (mut samples, mut iterations, mut micros) = (0usize, 0usize, 0.0f64);

@@ -11,12 +11,12 @@
 
 use std::time::Instant;
 
+use elude::avoidance::obstacle::motion::Pose;
 use elude::control::{Controller, ControllerSettings, LimitSettings, Twist};
-use elude::kinematics::tip_pose;
-use elude::obstacle::motion::Pose;
-use elude::scalar::{IDENTITY, axis_angle, mat_mul};
-use elude::solver::Status;
-use elude::task::Target;
+use elude::inverse::solver::Status;
+use elude::inverse::task::Target;
+use elude::kinematics::forward::tip_pose;
+use elude::kinematics::scalar::{IDENTITY, axis_angle, mat_mul};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -55,7 +55,7 @@ fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
 }
 
 fn main() -> Result<(), elude::Error> {
-    let built = elude::scenario::ScenarioFile::parse(SCENE, "servo", None)?.resolve(None)?.build()?;
+    let built = elude::runs::scenario::ScenarioFile::parse(SCENE, "servo", None)?.resolve(None)?.build()?;
     let chain = built.problem.chain.clone();
     let monitor = built.scene.monitor(&chain)?.expect("the sphere has an exact shape");
     let settings = ControllerSettings::new(built.settings, LimitSettings::default(), built.dt);

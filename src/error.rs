@@ -1,7 +1,7 @@
 //! The one error type of the library.
 //!
 //! Every message says what was wrong and, where there is a closed set of valid choices, names them.
-//! Non-convergence of the solver is **not** an error: it is a [`crate::solver::Status`].
+//! Non-convergence of the solver is **not** an error: it is a [`crate::inverse::solver::Status`].
 //!
 //! A message includes its cause (the I/O error, the wrapped error), so `source()` does not return it
 //! again: printing the chain (`anyhow`'s `{:#}`) shows every cause once.

@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 
-use elude::report::{Summary, write_csv};
-use elude::scenario::ScenarioFile;
-use elude::suite::{self, RunOutput};
+use elude::runs::report::{Summary, write_csv};
+use elude::runs::scenario::ScenarioFile;
+use elude::runs::suite::{self, RunOutput};
 
 #[derive(Parser)]
 #[command(
@@ -101,7 +101,7 @@ fn real_main() -> Result<()> {
         Command::Run { file, variant, out } => run_file(&file, variant.as_deref(), out),
         Command::Inspect { file, root, tip, package_path } => {
             let strict = !package_path.is_empty();
-            let report = elude::urdf::inspect_file_with_bodies(
+            let report = elude::model::urdf::inspect_file_with_bodies(
                 &file,
                 root.as_deref(),
                 tip.as_deref(),
@@ -112,8 +112,8 @@ fn real_main() -> Result<()> {
             Ok(())
         }
         Command::Fk { file, tip, root, q } => {
-            let chain = elude::urdf::load_file(&file, root.as_deref(), Some(&tip), &[])?;
-            let json = elude::urdf::fk_json(&chain, &q)?;
+            let chain = elude::model::urdf::load_file(&file, root.as_deref(), Some(&tip), &[])?;
+            let json = elude::model::urdf::fk_json(&chain, &q)?;
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
@@ -164,7 +164,7 @@ fn run_suite(out: &Path, only: &[String]) -> Result<()> {
 }
 
 fn run_accuracy(out: &Path) -> Result<()> {
-    let report = elude::accuracy::study(&elude::accuracy::StudyConfig::default())?;
+    let report = elude::runs::accuracy::study(&elude::runs::accuracy::StudyConfig::default())?;
     fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     fs::write(out.join("accuracy.json"), report.to_json()?)?;
     for f in report.figures() {

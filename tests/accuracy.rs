@@ -1,10 +1,10 @@
 //! The accuracy study: the guaranteed margin has no false-safe point over 10⁶ points per shape, the
 //! paper's literal margin has many on the rectangle of s622, and the study is reproducible.
 
-use elude::accuracy::{StudyConfig, study};
-use elude::avoidance::MarginMode;
-use elude::clearance::TrueShape;
-use elude::obstacle::{Enclosed, Superquadric};
+use elude::avoidance::clearance::TrueShape;
+use elude::avoidance::constraint::MarginMode;
+use elude::avoidance::obstacle::{Enclosed, Superquadric};
+use elude::runs::accuracy::{StudyConfig, study};
 
 #[test]
 fn guaranteed_margin_has_no_false_safe_point() {

@@ -1,12 +1,12 @@
 //! Bad input gets a clear error or a reported status: never a panic, never NaN.
 
 use elude::Chain;
-use elude::extended::Problem;
-use elude::objective::{MinDisplacement, Objective, SampleInfo};
-use elude::path::Path;
-use elude::solver::{Settings, Solver, Status};
-use elude::task::{Target, Task};
-use elude::tracker::Tracker;
+use elude::control::path::Path;
+use elude::control::tracker::Tracker;
+use elude::inverse::extended::Problem;
+use elude::inverse::objective::{MinDisplacement, Objective, SampleInfo};
+use elude::inverse::solver::{Settings, Solver, Status};
+use elude::inverse::task::{Target, Task};
 
 fn problem() -> Problem {
     Problem {
@@ -77,7 +77,7 @@ fn nan_start_and_bad_settings_are_errors() {
 
 #[test]
 fn per_joint_terms_of_the_wrong_length_are_refused() {
-    use elude::objective::{JointLimits, Posture};
+    use elude::inverse::objective::{JointLimits, Posture};
     let chain = || Chain::planar(&[0.5; 4], 0.05).unwrap();
     let path = || Path::Fixed { point: [1.0, 0.5, 0.0], duration: 0.01 };
     let with = |objective: Objective| Problem { chain: chain(), task: Task::Planar, objective };

@@ -1,4 +1,4 @@
-//! Link collision bodies from URDF `<collision>` elements (`elude::bodies`): every shape kind, the
+//! Link collision bodies from URDF `<collision>` elements (`elude::model::bodies`): every shape kind, the
 //! franka_ros capsule idiom, STL meshes (the Panda and UR5 collision meshes from `../shared/robots`,
 //! skipped with a message when absent), enclosing sets that contain every hull vertex, exact point
 //! distances against a brute-force computation, and errors naming the element.
@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use approx::assert_relative_eq;
 use elude::Chain;
-use elude::bodies::{Body, Shape, load_bodies, load_bodies_file};
+use elude::model::bodies::{Body, Shape, load_bodies, load_bodies_file};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -28,7 +28,7 @@ fn shared() -> Option<PathBuf> {
 }
 
 fn chain_of(path: &Path, tip: &str) -> Chain {
-    elude::urdf::load_file(path, None, Some(tip), &[]).unwrap()
+    elude::model::urdf::load_file(path, None, Some(tip), &[]).unwrap()
 }
 
 /// A fresh temporary folder for this test.
@@ -127,7 +127,7 @@ fn load_one(collision: &str, package_path: &[PathBuf], base: Option<&Path>) -> e
     let text = one_link_urdf(collision);
     // The chain from a valid geometry (the chain loader rejects some bad radii itself).
     let good = one_link_urdf(r#"<sphere radius="0.1"/>"#);
-    let chain = elude::urdf::load_str(&good, "one.urdf", None, None, &[]).unwrap();
+    let chain = elude::model::urdf::load_str(&good, "one.urdf", None, None, &[]).unwrap();
     load_bodies(&text, "one.urdf", &chain, package_path, base)
 }
 

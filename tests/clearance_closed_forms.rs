@@ -1,7 +1,9 @@
-//! `elude::clearance` against closed forms computed independently here.
+//! `elude::avoidance::clearance` against closed forms computed independently here.
 
 use approx::assert_abs_diff_eq;
-use elude::clearance::{Capsule, ExactShape, Placement, TrueShape, min_clearance, signed_distance};
+use elude::avoidance::clearance::{
+    Capsule, ExactShape, Placement, TrueShape, min_clearance, signed_distance,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

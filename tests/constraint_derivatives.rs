@@ -7,14 +7,14 @@ mod common;
 use std::sync::Arc;
 
 use elude::Chain;
-use elude::avoidance::{ConstraintKind, MarginMode, ObstacleConstraint};
-use elude::extended::{EvalContext, Extended, Problem};
-use elude::kinematics::{frames, link_point};
-use elude::objective::Objective;
-use elude::obstacle::motion::{Pose, Static};
-use elude::obstacle::superquadric::Superquadric;
-use elude::penalty::Penalty;
-use elude::task::{Target, Task};
+use elude::avoidance::constraint::{ConstraintKind, MarginMode, ObstacleConstraint};
+use elude::avoidance::obstacle::motion::{Pose, Static};
+use elude::avoidance::obstacle::superquadric::Superquadric;
+use elude::avoidance::penalty::Penalty;
+use elude::inverse::extended::{EvalContext, Extended, Problem};
+use elude::inverse::objective::Objective;
+use elude::inverse::task::{Target, Task};
+use elude::kinematics::forward::{frames, link_point};
 use rand::Rng;
 
 const PENALTIES: [Penalty; 3] = [Penalty::External, Penalty::Internal, Penalty::LimitedInternal { h0: -3.0 }];
@@ -83,13 +83,13 @@ fn placed(
     let planar = shape.is_planar();
     let angles = common::uniform(rng, 3, -3.0, 3.0);
     let rpy = if planar { [0.0, 0.0, angles[2]] } else { [angles[0], angles[1], angles[2]] };
-    let rotation = elude::scalar::rpy_matrix(rpy);
+    let rotation = elude::kinematics::scalar::rpy_matrix(rpy);
     let th = rng.random_range(0.0..std::f64::consts::TAU);
     let ph: f64 = if planar { 0.0 } else { rng.random_range(-1.2..1.2) };
     let u_local = [th.cos() * ph.cos(), th.sin() * ph.cos(), ph.sin()];
     let r = surface_radius(shape, &u_local) * factor;
     // centre = x − R u_local r, so that x_local = u_local r.
-    let u = elude::scalar::mat_vec(&rotation, &u_local);
+    let u = elude::kinematics::scalar::mat_vec(&rotation, &u_local);
     (Pose { rotation, translation: [x[0] - u[0] * r, x[1] - u[1] * r, x[2] - u[2] * r] }, (k, lambda))
 }
 
@@ -133,7 +133,13 @@ fn check_shape(chain: &Chain, task: Task, shape: Superquadric, kinds: &[Constrai
                     // Also skip configurations within 1e-3 of a penalty's kink (h₀ for the limited
                     // internal penalty, 0 for the external one: C¹ there, so the Hessian jumps).
                     let f = frames(chain, &q).unwrap();
-                    let ctx = elude::objective::TermContext { q: &q, frames: &f, q_prev: &q, t: 0.0, chain };
+                    let ctx = elude::inverse::objective::TermContext {
+                        q: &q,
+                        frames: &f,
+                        q_prev: &q,
+                        t: 0.0,
+                        chain,
+                    };
                     let mut near_kink = false;
                     term.for_each_h(&ctx, |_, h| {
                         near_kink |= match penalty {
@@ -142,7 +148,7 @@ fn check_shape(chain: &Chain, task: Task, shape: Superquadric, kinds: &[Constrai
                             Penalty::Internal => false,
                         }
                     });
-                    let violated = elude::objective::Term::check(&term, &ctx).violated > 0;
+                    let violated = elude::inverse::objective::Term::check(&term, &ctx).violated > 0;
                     if near_kink || (penalty != Penalty::External && violated) {
                         skipped += 1;
                         continue;

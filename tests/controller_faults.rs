@@ -2,12 +2,12 @@
 //! sensor dropout, a target jump and a target out of reach. None panics, no command is NaN, the
 //! limits hold at every tick, and the tick reports the cause.
 
+use elude::avoidance::obstacle::motion::Pose;
 use elude::control::{Controller, ControllerSettings, Tick};
-use elude::kinematics::tip_pose;
-use elude::obstacle::motion::Pose;
-use elude::scalar::Vec3;
-use elude::solver::Status;
-use elude::task::Target;
+use elude::inverse::solver::Status;
+use elude::inverse::task::Target;
+use elude::kinematics::forward::tip_pose;
+use elude::kinematics::scalar::Vec3;
 
 /// arm7 holding a 6-D pose beside a sphere (also the loop of `tests/no_alloc.rs`).
 const SCENE: &str = include_str!("data/arm7_sphere_loop.toml");
@@ -20,7 +20,7 @@ struct Rig {
 
 impl Rig {
     fn new() -> Rig {
-        let file = elude::scenario::ScenarioFile::parse(SCENE, "faults", None).unwrap();
+        let file = elude::runs::scenario::ScenarioFile::parse(SCENE, "faults", None).unwrap();
         let built = file.resolve(None).unwrap().build().unwrap();
         let monitor = built.scene.monitor(&built.problem.chain).unwrap().unwrap();
         let tip = tip_pose(&built.problem.chain, &built.q0).unwrap();
@@ -60,7 +60,7 @@ impl Rig {
 }
 
 fn ball(xyz: Vec3<f64>) -> Pose {
-    Pose { rotation: elude::scalar::IDENTITY, translation: xyz }
+    Pose { rotation: elude::kinematics::scalar::IDENTITY, translation: xyz }
 }
 
 #[test]

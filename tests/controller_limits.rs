@@ -4,12 +4,12 @@
 //! on arm7, the Panda (when `../shared` is present) and the planar 4R.
 
 use elude::control::{Controller, ControllerSettings, LimitSettings};
-use elude::extended::Problem;
-use elude::kinematics::tip_pose;
-use elude::objective::{JointLimits, MinDisplacement, Objective};
-use elude::scalar::{Mat3, axis_angle, mat_mul};
-use elude::solver::{JacobianPolicy, Settings, Status, WarmStart};
-use elude::task::{Target, Task};
+use elude::inverse::extended::Problem;
+use elude::inverse::objective::{JointLimits, MinDisplacement, Objective};
+use elude::inverse::solver::{JacobianPolicy, Settings, Status, WarmStart};
+use elude::inverse::task::{Target, Task};
+use elude::kinematics::forward::tip_pose;
+use elude::kinematics::scalar::{Mat3, axis_angle, mat_mul};
 use elude::{Chain, Error};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -140,7 +140,7 @@ fn arm7_commands_stay_within_limits() {
     let q0 = [0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0];
     for seed in 0..4 {
         for task in [Task::Position, Task::Pose] {
-            let chain = elude::robots::builtin("arm7").unwrap();
+            let chain = elude::model::robots::builtin("arm7").unwrap();
             let st = drive(chain, task, &q0, LimitSettings::default(), seed, 3000);
             // The runs exercise the limits: jumps make the tip lag, the far stretch is out of reach.
             assert!(
@@ -162,7 +162,7 @@ fn arm7_with_acceleration_limits_stays_within_limits() {
     let limits =
         LimitSettings { acceleration: Some(vec![15.0; 7]), velocity_scale: 0.5, ..LimitSettings::default() };
     for seed in 10..12 {
-        let chain = elude::robots::builtin("arm7").unwrap();
+        let chain = elude::model::robots::builtin("arm7").unwrap();
         drive(chain, Task::Pose, &q0, limits.clone(), seed, 3000);
     }
 }
@@ -187,7 +187,8 @@ fn panda_commands_stay_within_limits() {
     }
     let q0 = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
     for seed in 0..3 {
-        let chain = elude::urdf::load_file(&path, Some("panda_link0"), Some("panda_hand_tcp"), &[]).unwrap();
+        let chain =
+            elude::model::urdf::load_file(&path, Some("panda_link0"), Some("panda_hand_tcp"), &[]).unwrap();
         let st = drive(chain, Task::Pose, &q0, LimitSettings::default(), seed, 3000);
         assert!(count(&st, Status::Converged) > 150, "{:?}", count(&st, Status::Converged));
     }

@@ -2,9 +2,9 @@
 //! Newton converges at every sample in at most 4 iterations with an end-effector error ≤ 1e-6 m;
 //! the posture variant is repeatable, minimum displacement is not; the inversion-free rule runs.
 
-use elude::suite;
+use elude::runs::suite;
 
-fn run(variant: &str) -> elude::report::Summary {
+fn run(variant: &str) -> elude::runs::report::Summary {
     let file = suite::builtin("s63_cyclic_free").unwrap();
     suite::run(&file.resolve(Some(variant)).unwrap()).unwrap().summary
 }

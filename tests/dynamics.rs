@@ -3,11 +3,11 @@
 //! joints and rotated inertia frames).
 
 use approx::{assert_abs_diff_eq, assert_relative_eq};
-use elude::chain::Chain;
-use elude::dynamics::{Dynamics, inverse_dynamics, torques_along};
 use elude::error::Error;
-use elude::joint::{Inertial, Joint, JointKind, Limits, Link, Origin};
-use elude::scalar::{IDENTITY, Mat3, axis_angle, rpy_matrix};
+use elude::kinematics::dynamics::{Dynamics, inverse_dynamics, torques_along};
+use elude::kinematics::scalar::{IDENTITY, Mat3, axis_angle, rpy_matrix};
+use elude::model::chain::Chain;
+use elude::model::joint::{Inertial, Joint, JointKind, Limits, Link, Origin};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -4,9 +4,9 @@
 mod common;
 
 use elude::Chain;
-use elude::extended::Problem;
-use elude::objective::{JointLimits, MinDisplacement, Objective, Posture};
-use elude::task::{Target, Task};
+use elude::inverse::extended::Problem;
+use elude::inverse::objective::{JointLimits, MinDisplacement, Objective, Posture};
+use elude::inverse::task::{Target, Task};
 
 /// Max relative difference between J_e and central differences of F at `q` (step 1e-6).
 fn je_vs_fd(problem: &Problem, target: &Target, q_prev: &[f64], q: &[f64]) -> f64 {
@@ -54,8 +54,11 @@ fn spatial_7_joint_extended_jacobian_matches_finite_differences() {
             let rest = common::uniform(&mut rng, 7, -1.0, 1.0);
             let problem = Problem { objective: objective(&chain, &rest), chain: chain.clone(), task };
             // A target near the current pose, so the orientation error stays well below π.
-            let tip = elude::kinematics::tip_pose(&chain, &q).unwrap();
-            let rot = elude::scalar::mat_mul(&tip.r, &elude::scalar::axis_angle(&[0.6, 0.0, 0.8], 0.4));
+            let tip = elude::kinematics::forward::tip_pose(&chain, &q).unwrap();
+            let rot = elude::kinematics::scalar::mat_mul(
+                &tip.r,
+                &elude::kinematics::scalar::axis_angle(&[0.6, 0.0, 0.8], 0.4),
+            );
             let target =
                 Target { position: [tip.p[0] + 0.05, tip.p[1] - 0.02, tip.p[2] + 0.01], rotation: rot };
             worst = worst.max(je_vs_fd(&problem, &target, &q_prev, &q));

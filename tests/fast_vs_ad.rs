@@ -9,16 +9,18 @@ mod common;
 use std::sync::Arc;
 
 use elude::Chain;
-use elude::avoidance::{ConstraintKind, MarginMode, ObstacleConstraint};
-use elude::extended::{EvalContext, Extended, Problem};
-use elude::joint::{Joint, JointKind, Limits, Link, Origin};
-use elude::linalg::null_space;
-use elude::objective::{JointLimits, MinDisplacement, Objective, Posture, SampleInfo, Term, TermContext};
-use elude::obstacle::motion::{Pose, Static};
-use elude::obstacle::superquadric::Superquadric;
-use elude::penalty::Penalty;
-use elude::scalar::{Scalar, axis_angle, c};
-use elude::task::{Target, Task};
+use elude::avoidance::constraint::{ConstraintKind, MarginMode, ObstacleConstraint};
+use elude::avoidance::obstacle::motion::{Pose, Static};
+use elude::avoidance::obstacle::superquadric::Superquadric;
+use elude::avoidance::penalty::Penalty;
+use elude::inverse::extended::{EvalContext, Extended, Problem};
+use elude::inverse::linalg::null_space;
+use elude::inverse::objective::{
+    JointLimits, MinDisplacement, Objective, Posture, SampleInfo, Term, TermContext,
+};
+use elude::inverse::task::{Target, Task};
+use elude::kinematics::scalar::{Scalar, axis_angle, c};
+use elude::model::joint::{Joint, JointKind, Limits, Link, Origin};
 use nalgebra::DMatrix;
 
 const TOL: f64 = 1e-12;
@@ -81,8 +83,8 @@ fn compare(problem: &Problem, target: &Target, q_prev: &[f64], t: f64, q: &[f64]
 #[test]
 fn planar_4r_every_builtin_scenario() {
     let mut rng = common::rng(61);
-    for (name, _) in elude::suite::BUILTIN {
-        let file = elude::suite::builtin(name).unwrap();
+    for (name, _) in elude::runs::suite::BUILTIN {
+        let file = elude::runs::suite::builtin(name).unwrap();
         let scenario = file.resolve(Some("avoid")).or_else(|_| file.resolve(None)).unwrap();
         let mut built = scenario.build().unwrap();
         let n = built.q0.len();

@@ -1,6 +1,6 @@
 //! The rectangle scenarios of the suite with the guaranteed margin stay collision-free.
 
-use elude::suite;
+use elude::runs::suite;
 
 #[test]
 fn rectangle_scenarios_with_guaranteed_margin_are_collision_free() {

@@ -1,8 +1,8 @@
 //! Obstacle poses over time.
 
 use approx::assert_relative_eq;
-use elude::obstacle::{CosineBlend, Motion, MotionSpec, Pose, PoseParams, Static, Waypoints};
-use elude::scalar::Dual64;
+use elude::avoidance::obstacle::{CosineBlend, Motion, MotionSpec, Pose, PoseParams, Static, Waypoints};
+use elude::kinematics::scalar::Dual64;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -5,8 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use elude::obstacle::{Motion, MotionSpec, Pose, PoseParams, SampledMotion};
-use elude::scenario::ScenarioFile;
+use elude::avoidance::obstacle::{Motion, MotionSpec, Pose, PoseParams, SampledMotion};
+use elude::runs::scenario::ScenarioFile;
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/samples").join(name)
@@ -252,7 +252,7 @@ fn scenario_csv_is_relative_to_the_scenario_folder() {
         let t = k as f64 * 1e-3;
         assert_eq!(motion.pose(t), want.pose(t));
     }
-    let out = elude::suite::run(&scenario).unwrap();
+    let out = elude::runs::suite::run(&scenario).unwrap();
     let s = &out.summary;
     eprintln!(
         "sensed_ball: clearance_min {:?}, iterations max {}, ee_error_max {:.3e} m",

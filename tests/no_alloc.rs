@@ -47,10 +47,10 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn allocations_per_run(name: &str, variant: &str) -> (usize, usize) {
-    let file = elude::suite::builtin(name).unwrap();
+    let file = elude::runs::suite::builtin(name).unwrap();
     let built = file.resolve(Some(variant)).unwrap().build().unwrap();
     let monitor = built.scene.monitor(&built.problem.chain).unwrap();
-    let mut t = elude::tracker::Tracker::new(
+    let mut t = elude::control::tracker::Tracker::new(
         built.problem,
         built.settings,
         built.path,
@@ -104,18 +104,18 @@ fn tracking_with_obstacles_allocates_nothing_per_sample() {
 /// target that jumps, goes out of reach and becomes NaN: counts allocations over its ticks, and
 /// returns how many ticks were limited.
 fn controller_allocations() -> (usize, usize, usize) {
+    use elude::avoidance::obstacle::motion::Pose;
     use elude::control::{Controller, ControllerSettings};
-    use elude::obstacle::motion::Pose;
-    use elude::task::Target;
+    use elude::inverse::task::Target;
     let text = include_str!("data/arm7_sphere_loop.toml");
-    let built = elude::scenario::ScenarioFile::parse(text, "loop", None)
+    let built = elude::runs::scenario::ScenarioFile::parse(text, "loop", None)
         .unwrap()
         .resolve(None)
         .unwrap()
         .build()
         .unwrap();
     let monitor = built.scene.monitor(&built.problem.chain).unwrap().unwrap();
-    let tip = elude::kinematics::tip_pose(&built.problem.chain, &built.q0).unwrap();
+    let tip = elude::kinematics::forward::tip_pose(&built.problem.chain, &built.q0).unwrap();
     let settings = ControllerSettings::new(built.settings, built.limits.clone(), built.dt);
     let c = Controller::new(built.problem, settings, &built.q0).unwrap().with_scene(&built.scene);
     let (mut c, _) = c.with_monitor(Box::new(monitor));
@@ -137,7 +137,10 @@ fn controller_allocations() -> (usize, usize, usize) {
             target.position[2] = f64::NAN;
         }
         if k < 3500 {
-            let ball = Pose { rotation: elude::scalar::IDENTITY, translation: [0.3, -0.6 + 0.2 * s, 0.9] };
+            let ball = Pose {
+                rotation: elude::kinematics::scalar::IDENTITY,
+                translation: [0.3, -0.6 + 0.2 * s, 0.9],
+            };
             c.set_obstacle_pose(0, &ball, None).unwrap();
         }
         let t = c.step(&target);

@@ -4,9 +4,9 @@
 mod common;
 
 use elude::Chain;
-use elude::kinematics::jacobian;
-use elude::linalg::null_space;
-use elude::nullspace::project;
+use elude::inverse::linalg::null_space;
+use elude::inverse::nullspace::project;
+use elude::kinematics::forward::jacobian;
 use nalgebra::DMatrix;
 
 /// The corrected Appendix B basis (columns), `N₁₃ = −l₁l₂ s₂ − l₁l₃ s₂₃ − l₁l₄ s₂₃₄`.

@@ -4,9 +4,9 @@
 mod common;
 
 use elude::Chain;
-use elude::extended::{EvalContext, Extended, Problem};
-use elude::objective::{JointLimits, MinDisplacement, Objective, Posture, Term};
-use elude::task::{Target, Task};
+use elude::inverse::extended::{EvalContext, Extended, Problem};
+use elude::inverse::objective::{JointLimits, MinDisplacement, Objective, Posture, Term};
+use elude::inverse::task::{Target, Task};
 
 /// Checks ∇φ and ∇²φ of `objective` on `chain` against central differences of φ and ∇φ.
 fn check(chain: &Chain, objective: Objective, seed: u64, samples: usize) {
@@ -75,7 +75,10 @@ impl Term for TipHeight {
     fn name(&self) -> &str {
         "tip_height"
     }
-    fn value<T: elude::scalar::Scalar>(&self, ctx: &elude::objective::TermContext<'_, T>) -> T {
+    fn value<T: elude::kinematics::scalar::Scalar>(
+        &self,
+        ctx: &elude::inverse::objective::TermContext<'_, T>,
+    ) -> T {
         let tip = &ctx.frames[ctx.frames.len() - 1];
         tip.p[2] * tip.p[2] + (ctx.q[0] - T::from(ctx.t)).sin()
     }

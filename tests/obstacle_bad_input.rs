@@ -1,7 +1,7 @@
 //! Bad obstacle input: a clear error or a reported status, never a panic or NaN.
 
-use elude::scenario::ScenarioFile;
-use elude::suite;
+use elude::runs::scenario::ScenarioFile;
+use elude::runs::suite;
 
 const BASE: &str = r#"
 name = "bad"

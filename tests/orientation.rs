@@ -11,13 +11,15 @@ mod common;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use approx::assert_relative_eq;
-use elude::extended::{EvalContext, Extended, Problem};
-use elude::objective::{MinDisplacement, Objective, SampleInfo};
-use elude::path::Path;
-use elude::scalar::{Dual64, HyperDual64, IDENTITY, Mat3, Scalar, Vec3, axis_angle, lift33, mat_mul};
-use elude::solver::{Settings, Solver, Status};
-use elude::task::{Target, Task, continuous_rotation_vector, orientation_error};
-use elude::tracker::Tracker;
+use elude::control::path::Path;
+use elude::control::tracker::Tracker;
+use elude::inverse::extended::{EvalContext, Extended, Problem};
+use elude::inverse::objective::{MinDisplacement, Objective, SampleInfo};
+use elude::inverse::solver::{Settings, Solver, Status};
+use elude::inverse::task::{Target, Task, continuous_rotation_vector, orientation_error};
+use elude::kinematics::scalar::{
+    Dual64, HyperDual64, IDENTITY, Mat3, Scalar, Vec3, axis_angle, lift33, mat_mul,
+};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -370,9 +372,9 @@ fn continuous_rotation_vector_winds_through_pi() {
 /// The arm7 problem with a minimum-displacement objective, the tip at `q0`, and the target turned by
 /// π about the tool's own z axis.
 fn arm7_half_turn() -> (Problem, Vec<f64>, Target) {
-    let chain = elude::robots::builtin("arm7").unwrap();
+    let chain = elude::model::robots::builtin("arm7").unwrap();
     let q0 = vec![-0.3, 0.7, 0.2, -1.5, 0.2, 0.8, 0.3];
-    let tip = elude::kinematics::tip_pose(&chain, &q0).unwrap();
+    let tip = elude::kinematics::forward::tip_pose(&chain, &q0).unwrap();
     let rotation = mat_mul(&tip.r, &axis_angle(&[0.0, 0.0, 1.0], PI));
     let objective = Objective::new().with(1.0, MinDisplacement::new(vec![1.0; 7]).unwrap()).unwrap();
     (Problem { chain, task: Task::Pose, objective }, q0, Target { position: tip.p, rotation })
@@ -381,7 +383,7 @@ fn arm7_half_turn() -> (Problem, Vec<f64>, Target) {
 #[test]
 fn arm7_reaches_a_target_turned_by_pi_about_the_tool_axis() {
     let (mut problem, q0, target) = arm7_half_turn();
-    let tip = elude::kinematics::tip_pose(&problem.chain, &q0).unwrap();
+    let tip = elude::kinematics::forward::tip_pose(&problem.chain, &q0).unwrap();
     let e0 = Task::Pose.error(&target, &tip);
     assert_relative_eq!(e0.orientation, PI, max_relative = 1e-12);
     let settings = Settings { n_max: 200, ..Settings::default() };
@@ -395,7 +397,7 @@ fn arm7_reaches_a_target_turned_by_pi_about_the_tool_axis() {
         &SampleInfo { k: 1, t: 1e-3, q_prev: &q0, obstacles: &[] },
         &mut q,
     );
-    let reached = elude::kinematics::tip_pose(&problem.chain, &q).unwrap();
+    let reached = elude::kinematics::forward::tip_pose(&problem.chain, &q).unwrap();
     let err = Task::Pose.error(&target, &reached);
     let dq: Vec<f64> = q.iter().zip(&q0).map(|(a, b)| a - b).collect();
     eprintln!("solve from q0: {report:?}, error {err:?}, q − q0 = {dq:?}");
@@ -436,9 +438,9 @@ fn solver_starts_with_the_tip_at_a_half_turn_from_the_base_frame() {
     // Solver::new takes the reference null-space basis from the task Jacobian at an identity target,
     // whose orientation rows are the derivatives of log(R(q0)ᵀ): with the joints 3 and 5 at 0 the tip
     // orientation is Rz(q₁) Ry(q₂ − q₄ + q₆) Rz(q₇), a half turn when q₂ − q₄ + q₆ = π.
-    let chain = elude::robots::builtin("arm7").unwrap();
+    let chain = elude::model::robots::builtin("arm7").unwrap();
     let q0 = vec![-0.3, 0.7, 0.0, -1.5, 0.0, PI - 2.2, 0.3];
-    let tip = elude::kinematics::tip_pose(&chain, &q0).unwrap();
+    let tip = elude::kinematics::forward::tip_pose(&chain, &q0).unwrap();
     let trace = tip.r[0][0] + tip.r[1][1] + tip.r[2][2];
     assert_relative_eq!(trace, -1.0, epsilon = 1e-14);
     let objective = Objective::new().with(1.0, MinDisplacement::new(vec![1.0; 7]).unwrap()).unwrap();

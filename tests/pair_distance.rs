@@ -1,4 +1,4 @@
-//! Sphere and capsule distances (`elude::pair_distance`): values against an independent brute-force
+//! Sphere and capsule distances (`elude::avoidance::pair_distance`): values against an independent brute-force
 //! minimisation, first derivatives (Dual64) and second derivatives (HyperDual64) with respect to all
 //! endpoint coordinates against central finite differences, over seeded random poses: general,
 //! crossing, near-parallel (1e-6 ..= 1e-3 rad), exactly parallel offset along the axis, and
@@ -11,11 +11,11 @@
 //! `max |AD − FD| / max |FD|`.
 
 use approx::assert_abs_diff_eq;
-use elude::pair_distance::{
+use elude::avoidance::pair_distance::{
     ClosestKind, capsule_capsule, point_segment_closest, point_segment_distance2, segment_segment_closest,
     segment_segment_distance, segment_segment_distance2, sphere_capsule, sphere_sphere,
 };
-use elude::scalar::{Dual64, HyperDual64, Scalar};
+use elude::kinematics::scalar::{Dual64, HyperDual64, Scalar};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

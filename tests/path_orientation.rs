@@ -4,11 +4,11 @@
 mod common;
 
 use approx::assert_relative_eq;
-use elude::kinematics::tip_pose;
-use elude::path::{Path, Profile, slerp, trapezoid};
-use elude::scalar::{Mat3, Vec3, rpy_matrix};
-use elude::scenario::ScenarioFile;
-use elude::task::orientation_error;
+use elude::control::path::{Path, Profile, slerp, trapezoid};
+use elude::inverse::task::orientation_error;
+use elude::kinematics::forward::tip_pose;
+use elude::kinematics::scalar::{Mat3, Vec3, rpy_matrix};
+use elude::runs::scenario::ScenarioFile;
 use rand::Rng;
 
 /// The angle [rad] between two rotations, `‖log(a bᵀ)‖`.
@@ -240,10 +240,10 @@ fn bad_paths_built_in_code_are_errors_naming_the_field() {
     let e = line(rotations[0], mirror).validate().unwrap_err().to_string();
     assert!(e.contains("path.to_rpy") && e.contains("det"), "{e}");
     // the tracker checks the path too
-    let problem = elude::extended::Problem {
-        chain: elude::robots::builtin("arm7").unwrap(),
-        task: elude::task::Task::Pose,
-        objective: elude::objective::Objective::new(),
+    let problem = elude::inverse::extended::Problem {
+        chain: elude::model::robots::builtin("arm7").unwrap(),
+        task: elude::inverse::task::Task::Pose,
+        objective: elude::inverse::objective::Objective::new(),
     };
     let path = Path::Poses {
         times: vec![0.0, 0.0],
@@ -251,8 +251,8 @@ fn bad_paths_built_in_code_are_errors_naming_the_field() {
         rotations: None,
         profile: Profile::Smooth,
     };
-    let e =
-        elude::tracker::Tracker::new(problem, Default::default(), path, 1e-3, &[0.0; 7], None).unwrap_err();
+    let e = elude::control::tracker::Tracker::new(problem, Default::default(), path, 1e-3, &[0.0; 7], None)
+        .unwrap_err();
     assert!(e.to_string().contains("path.points[1].t"), "{e}");
 }
 
@@ -371,7 +371,7 @@ fn rpy_of(r: &Mat3<f64>) -> [f64; 3] {
 #[test]
 fn arm7_tracks_timed_poses_to_1e6() {
     let q0 = [-0.3, 0.7, 0.2, -1.5, 0.2, 0.8, 0.3];
-    let chain = elude::robots::builtin("arm7").unwrap();
+    let chain = elude::model::robots::builtin("arm7").unwrap();
     let tip = tip_pose(&chain, &q0).unwrap();
     let rpy0 = rpy_of(&tip.r);
     assert!(angle(&rpy_matrix(rpy0), &tip.r) < 1e-12);
@@ -406,7 +406,7 @@ fn arm7_tracks_timed_poses_to_1e6() {
     let file = ScenarioFile::parse(&text, "arm7_poses", None).unwrap();
     for variant in [None, Some("linear")] {
         let scenario = file.resolve(variant).unwrap();
-        let out = elude::suite::run(&scenario).unwrap();
+        let out = elude::runs::suite::run(&scenario).unwrap();
         let s = &out.summary;
         eprintln!(
             "arm7_poses/{variant:?}: {} samples, iterations max {} mean {:.3}, ee_error_max {:.3e} m, orientation {:.3e} rad",
@@ -423,7 +423,7 @@ fn arm7_tracks_timed_poses_to_1e6() {
             let k = (t / 1e-3_f64).round() as usize;
             let xd = &traj.xd[k * 6..k * 6 + 6];
             let want = rpy_matrix([rpy0[0] + dr[0], rpy0[1] + dr[1], rpy0[2] + dr[2]]);
-            let v = orientation_error(&want, &elude::scalar::IDENTITY);
+            let v = orientation_error(&want, &elude::kinematics::scalar::IDENTITY);
             for a in 0..3 {
                 assert_relative_eq!(xd[a], p0[a] + dp[a], epsilon = 1e-12);
                 assert_relative_eq!(xd[3 + a], v[a], epsilon = 1e-9);

@@ -1,6 +1,6 @@
 //! Checks of the SVG figures: well-formed documents, labels present, degenerate inputs.
 
-use elude::plot::{ArmFrame, Polyline, Series, configurations_svg, step_series_svg, time_series_svg};
+use elude::runs::plot::{ArmFrame, Polyline, Series, configurations_svg, step_series_svg, time_series_svg};
 
 /// A planar arm with unit-ish links: base, joint origins and tip.
 fn arm(q: &[f64], lengths: &[f64]) -> Vec<[f64; 2]> {

@@ -3,9 +3,9 @@
 //! with the paper's eq. 57), so the gap can never be positive, avoidance or not; for the chosen points
 //! on a rectangle it is measured and reported.
 
-use elude::suite;
+use elude::runs::suite;
 
-fn summary(name: &str, variant: &str) -> elude::report::Summary {
+fn summary(name: &str, variant: &str) -> elude::runs::report::Summary {
     suite::run(&suite::builtin(name).unwrap().resolve(Some(variant)).unwrap()).unwrap().summary
 }
 

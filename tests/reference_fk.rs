@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use approx::assert_abs_diff_eq;
-use elude::kinematics::{jacobian, tip_pose};
+use elude::kinematics::forward::{jacobian, tip_pose};
 use serde_json::Value;
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared");
@@ -32,7 +32,7 @@ fn check(robot: &str) {
     let urdf = Path::new(SHARED).join(data["urdf"].as_str().expect("urdf field"));
     let root = data["root_link"].as_str().expect("root_link");
     let tip = data["tip_link"].as_str().expect("tip_link");
-    let chain = elude::urdf::load_file(&urdf, Some(root), Some(tip), &[])
+    let chain = elude::model::urdf::load_file(&urdf, Some(root), Some(tip), &[])
         .unwrap_or_else(|e| panic!("{robot}: loading {}: {e}", urdf.display()));
     let dof = data["dof"].as_u64().expect("dof") as usize;
     assert_eq!(chain.dof(), dof, "{robot}: DOF");
@@ -72,7 +72,7 @@ fn check(robot: &str) {
         }
         // The JSON view agrees with the kernels.
         if i == 0 {
-            let json = elude::urdf::fk_json(&chain, &q).expect("fk_json");
+            let json = elude::model::urdf::fk_json(&chain, &q).expect("fk_json");
             assert_eq!(json["position"].as_array().map(Vec::len), Some(3));
             assert_eq!(json["rotation"].as_array().map(Vec::len), Some(3));
             assert_eq!(json["jacobian"].as_array().map(Vec::len), Some(6));

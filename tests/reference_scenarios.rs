@@ -2,7 +2,7 @@
 //! with no iteration-limit hit and an end-effector error ≤ 1e-6 m (Newton, ε_lim = 1e-6); without
 //! avoidance the arm collides.
 
-use elude::suite;
+use elude::runs::suite;
 
 const OBSTACLE_SCENARIOS: [&str; 8] = [
     "s61_euclid_external",
@@ -15,7 +15,7 @@ const OBSTACLE_SCENARIOS: [&str; 8] = [
     "s64_moving_linear",
 ];
 
-fn summary(name: &str, variant: &str) -> elude::report::Summary {
+fn summary(name: &str, variant: &str) -> elude::runs::report::Summary {
     suite::run(&suite::builtin(name).unwrap().resolve(Some(variant)).unwrap()).unwrap().summary
 }
 
@@ -59,7 +59,7 @@ fn jacobian_reuse_and_extrapolated_warm_start_reach_the_same_solutions() {
     for name in OBSTACLE_SCENARIOS.iter().chain(["s63_cyclic_free"].iter()) {
         let base_variant = if *name == "s63_cyclic_free" { "newton" } else { "avoid" };
         let base = run(name, base_variant);
-        let jacobians = |r: &elude::suite::RunOutput| -> usize {
+        let jacobians = |r: &elude::runs::suite::RunOutput| -> usize {
             r.trajectory.samples.iter().filter_map(|s| s.report.map(|r| r.jacobians)).sum()
         };
         for variant in ["predict", "reuse", "fast"] {

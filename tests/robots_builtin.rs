@@ -2,8 +2,8 @@
 
 use approx::assert_abs_diff_eq;
 use elude::Chain;
-use elude::kinematics::{frames, jacobian, tip_pose};
-use elude::robots::{self, ARM7_URDF, PLANAR_4R_URDF, planar_nr_urdf};
+use elude::kinematics::forward::{frames, jacobian, tip_pose};
+use elude::model::robots::{self, ARM7_URDF, PLANAR_4R_URDF, planar_nr_urdf};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -31,9 +31,10 @@ fn shipped_robots_load() {
         let chain = robots::builtin(name).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(chain.dof() >= 4, "{name}");
     }
-    let p = elude::urdf::load_str(PLANAR_4R_URDF, "planar_4r.urdf", None, None, &[]).expect("planar_4r");
+    let p =
+        elude::model::urdf::load_str(PLANAR_4R_URDF, "planar_4r.urdf", None, None, &[]).expect("planar_4r");
     assert_eq!((p.root_link(), p.tip_link()), ("base", "tip"));
-    let a = elude::urdf::load_str(ARM7_URDF, "arm7.urdf", None, None, &[]).expect("arm7");
+    let a = elude::model::urdf::load_str(ARM7_URDF, "arm7.urdf", None, None, &[]).expect("arm7");
     assert_eq!((a.root_link(), a.tip_link()), ("base", "tool"));
 }
 
@@ -107,8 +108,8 @@ fn generated_planar_chains_equal_the_builder() {
     for n in 4..=32 {
         let length = 2.0 / n as f64;
         let text = planar_nr_urdf(n, length, 0.03);
-        let chain =
-            elude::urdf::load_str(&text, "generated", None, None, &[]).unwrap_or_else(|e| panic!("{n}: {e}"));
+        let chain = elude::model::urdf::load_str(&text, "generated", None, None, &[])
+            .unwrap_or_else(|e| panic!("{n}: {e}"));
         assert_eq!(chain.dof(), n);
         assert_eq!(chain.name(), format!("planar_{n}r"));
         let built = Chain::planar(&vec![length; n], 0.03).expect("planar");
@@ -152,7 +153,7 @@ fn planar_4r_matches_the_closed_forms_of_appendix_b() {
     let l = [0.7, 0.5, 0.4, 0.3];
     let chains = [
         Chain::planar(&l, 0.05).expect("planar"),
-        elude::urdf::load_str(&planar_urdf(l), "appendix_b", None, None, &[]).expect("urdf"),
+        elude::model::urdf::load_str(&planar_urdf(l), "appendix_b", None, None, &[]).expect("urdf"),
     ];
     let mut rng = ChaCha8Rng::seed_from_u64(2002);
     for _ in 0..150 {
@@ -197,9 +198,9 @@ fn planar_4r_matches_the_closed_forms_of_appendix_b() {
 /// rounding, along random walks whose steps cross the base-refresh distance in both directions.
 #[test]
 fn cached_trigonometry_matches_libm_along_random_walks() {
-    use elude::chainrule::FrameDerivatives;
-    use elude::kinematics::{Frame, forward};
-    for chain in [elude::robots::planar_4r(), elude::robots::arm7()] {
+    use elude::kinematics::chainrule::FrameDerivatives;
+    use elude::kinematics::forward::{Frame, forward};
+    for chain in [elude::model::robots::planar_4r(), elude::model::robots::arm7()] {
         let n = chain.dof();
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let mut kin = FrameDerivatives::new(n);

@@ -5,8 +5,8 @@
 
 use std::process::Command;
 
-use elude::report::Summary;
-use elude::suite;
+use elude::runs::report::Summary;
+use elude::runs::suite;
 
 fn run(name: &str, variant: &str) -> suite::RunOutput {
     let s = suite::builtin(name).unwrap().resolve(Some(variant)).unwrap();
@@ -121,7 +121,7 @@ duration = 1.0
 [[objective]]
 kind = "min_displacement"
 "#;
-    let file = elude::scenario::ScenarioFile::parse(text, "down", None).unwrap();
+    let file = elude::runs::scenario::ScenarioFile::parse(text, "down", None).unwrap();
     let out = suite::run(&file.resolve(None).unwrap()).unwrap();
     let s = &out.summary;
     assert!(s.converged_all && s.ee_error_max <= 1e-6 && s.ee_orientation_error_max <= 1e-6, "{s:?}");

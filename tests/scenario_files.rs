@@ -1,8 +1,8 @@
 //! Scenario files: variants override fields, invalid files get errors that name the field and the
 //! valid choices.
 
-use elude::scenario::ScenarioFile;
-use elude::suite;
+use elude::runs::scenario::ScenarioFile;
+use elude::runs::suite;
 
 const BASE: &str = r#"
 name = "t"

@@ -6,9 +6,9 @@
 
 mod common;
 
-use elude::objective::SampleInfo;
-use elude::suite;
-use elude::task::Target;
+use elude::inverse::objective::SampleInfo;
+use elude::inverse::task::Target;
+use elude::runs::suite;
 
 const SCENARIOS: [&str; 3] = ["s3d_moving_sphere", "s3d_pose_circle_box", "s3d_samples_multi"];
 
@@ -33,7 +33,7 @@ fn avoidance_keeps_clear_and_tracks_to_1e6() {
 
 /// Limits kept, N_max never hit, every sample either converged to 1e-6 or lagging behind the path
 /// because of the limits (reported, and within 1 mm).
-fn assert_safe_tracking(name: &str, s: &elude::report::Summary) {
+fn assert_safe_tracking(name: &str, s: &elude::runs::report::Summary) {
     assert!(s.limits_enforced);
     assert!(s.qdot_ratio_max <= 1.0, "{name}: {s:?}");
     assert_eq!(s.position_limit_violations, 0, "{name}: {s:?}");
@@ -99,9 +99,9 @@ fn extended_jacobian_with_obstacle_terms_matches_finite_differences() {
         let mut without = file.resolve(Some("no_avoid")).unwrap().build().unwrap();
         let out = suite::run(&file.resolve(Some("avoid")).unwrap()).unwrap();
         let traj = &out.trajectory;
-        let rotation = with
-            .rotation
-            .unwrap_or_else(|| elude::kinematics::tip_pose(&with.problem.chain, traj.q(0)).unwrap().r);
+        let rotation = with.rotation.unwrap_or_else(|| {
+            elude::kinematics::forward::tip_pose(&with.problem.chain, traj.q(0)).unwrap().r
+        });
         // The 8 samples of smallest clearance.
         let mut ks: Vec<usize> = (1..traj.samples.len()).collect();
         ks.sort_by(|&a, &b| {
@@ -155,7 +155,7 @@ fn panda_pose_with_obstacle() {
         eprintln!("panda_pose: SKIPPED: {} not found (the shared folder is absent)", urdf.display());
         return;
     }
-    let file = elude::scenario::ScenarioFile::load(&root.join("tests/data/panda_pose.toml")).unwrap();
+    let file = elude::runs::scenario::ScenarioFile::load(&root.join("tests/data/panda_pose.toml")).unwrap();
     let avoid = suite::run(&file.resolve(Some("avoid")).unwrap()).unwrap().summary;
     eprintln!(
         "panda_pose/avoid: clearance_min {:?}, iterations max {} mean {:.3}, ee_error_max {:.3e} m, orientation {:.3e} rad",

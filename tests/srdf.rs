@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use elude::srdf::{load_srdf, parse_srdf};
+use elude::model::srdf::{load_srdf, parse_srdf};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 

@@ -2,8 +2,8 @@
 //! validation, margins and convexity.
 
 use approx::assert_relative_eq;
-use elude::obstacle::{Pose, PoseParams, Superquadric};
-use elude::scalar::{Dual64, HyperDual64};
+use elude::avoidance::obstacle::{Pose, PoseParams, Superquadric};
+use elude::kinematics::scalar::{Dual64, HyperDual64};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -222,7 +222,7 @@ fn quadric_form_equals_surface_before_and_after_transform() {
 /// The minimiser of `V(λ) = S(M₁ + λU)` on `[0, 1]` by a dense search, then bisection on the sign of
 /// `V'` (forward mode) in the bracketing cell — value comparisons alone (golden section) cannot resolve
 /// an interior minimiser below about √ε.
-fn dense_min(q: &elude::obstacle::Quadric, m1: &[f64; 3], m2: &[f64; 3]) -> (f64, f64) {
+fn dense_min(q: &elude::avoidance::obstacle::Quadric, m1: &[f64; 3], m2: &[f64; 3]) -> (f64, f64) {
     let at = |l: f64| -> f64 { q.value(&std::array::from_fn(|i| m1[i] + l * (m2[i] - m1[i]))) };
     let slope = |l: f64| -> f64 {
         let ld = Dual64::new(l, 1.0);
@@ -359,7 +359,7 @@ fn validation_rejects_bad_parameters() {
     assert_rejected(Circle { r: f64::INFINITY }, "r");
     assert_rejected(Even { a: 1.0, b: 1.0, c: 1.0, n: 0 }, "n");
     assert_rejected(
-        Even { a: 1.0, b: 1.0, c: 1.0, n: elude::obstacle::superquadric::MAX_EXPONENT_N + 1 },
+        Even { a: 1.0, b: 1.0, c: 1.0, n: elude::avoidance::obstacle::superquadric::MAX_EXPONENT_N + 1 },
         "n",
     );
     assert_rejected(Cylindrical { r: 1.0, h: 0.0, n: 1 }, "h");

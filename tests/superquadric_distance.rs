@@ -5,10 +5,10 @@
 //! (c) the support map itself (on the surface, and maximal against sampled surface points);
 //! (d) non-convex shapes rejected.
 
-use elude::clearance::{
+use elude::avoidance::clearance::{
     Capsule, ExactShape, PLANAR_HALF_HEIGHT, Placement, SuperquadricShape, superquadric_distance,
 };
-use elude::obstacle::superquadric::Superquadric;
+use elude::avoidance::obstacle::superquadric::Superquadric;
 
 /// Small deterministic generator (SplitMix64).
 struct Rng(u64);

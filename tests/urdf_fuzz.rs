@@ -4,7 +4,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use elude::robots::{ARM7_URDF, PLANAR_4R_URDF, planar_nr_urdf};
+use elude::model::robots::{ARM7_URDF, PLANAR_4R_URDF, planar_nr_urdf};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -146,11 +146,11 @@ fn mutate(text: &str, rng: &mut ChaCha8Rng) -> String {
 fn exercise(text: &str, tip: &str) -> usize {
     let mut loaded = 0;
     for (root, tip) in [(None, None), (None, Some(tip))] {
-        if let Ok(chain) = elude::urdf::load_str(text, "fuzz.urdf", root, tip, &[]) {
+        if let Ok(chain) = elude::model::urdf::load_str(text, "fuzz.urdf", root, tip, &[]) {
             loaded += 1;
             let q = vec![0.1; chain.dof()];
-            let _ = elude::urdf::fk_json(&chain, &q);
-            let _ = elude::urdf::inspect_str(text, "fuzz.urdf", root, tip).map(|r| r.to_string());
+            let _ = elude::model::urdf::fk_json(&chain, &q);
+            let _ = elude::model::urdf::inspect_str(text, "fuzz.urdf", root, tip).map(|r| r.to_string());
         }
     }
     loaded

@@ -1,7 +1,7 @@
 //! `inspect_str` describes the chain; `fk_json` gives the tip pose and Jacobian as JSON.
 
-use elude::robots::{ARM7_URDF, PLANAR_4R_URDF};
-use elude::urdf::{fk_json, inspect_str};
+use elude::model::robots::{ARM7_URDF, PLANAR_4R_URDF};
+use elude::model::urdf::{fk_json, inspect_str};
 
 #[test]
 fn inspect_describes_the_chain() {
@@ -28,7 +28,7 @@ fn inspect_describes_the_chain() {
 
 #[test]
 fn fk_json_has_position_rotation_and_jacobian() {
-    let chain = elude::robots::planar_4r();
+    let chain = elude::model::robots::planar_4r();
     let v = fk_json(&chain, &[0.0; 4]).expect("fk");
     assert_eq!(v["position"], serde_json::json!([2.0, 0.0, 0.0]));
     assert_eq!(v["rotation"], serde_json::json!([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]));

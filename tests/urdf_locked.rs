@@ -1,9 +1,9 @@
 //! Joints off the chain and mimic joints are recorded as locked; joints named in `locked` are fixed.
 
 use approx::assert_abs_diff_eq;
-use elude::kinematics::tip_pose;
-use elude::robots::PLANAR_4R_URDF;
-use elude::urdf::load_str;
+use elude::kinematics::forward::tip_pose;
+use elude::model::robots::PLANAR_4R_URDF;
+use elude::model::urdf::load_str;
 
 const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/robots/panda.urdf");
 

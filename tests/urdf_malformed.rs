@@ -1,7 +1,7 @@
 //! Malformed URDF documents give a clear `Error::Urdf` that names the element and the valid choices.
 
 use elude::Error;
-use elude::urdf::load_str;
+use elude::model::urdf::load_str;
 
 /// A valid 2R chain `a -> b -> c`; the cases below break one thing at a time.
 fn robot(links: &str, joints: &str) -> String {

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use elude::scenario::ScenarioFile;
+use elude::runs::scenario::ScenarioFile;
 
 const BIN: &str = env!("CARGO_BIN_EXE_elude");
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -41,7 +41,7 @@ fn data_dir() -> PathBuf {
     Path::new(ROOT).join("tests/data")
 }
 
-fn build(text: &str, dir: &Path, variant: Option<&str>) -> elude::Result<elude::scenario::Built> {
+fn build(text: &str, dir: &Path, variant: Option<&str>) -> elude::Result<elude::runs::scenario::Built> {
     ScenarioFile::parse(text, "t", Some(dir))?.resolve(variant)?.build()
 }
 

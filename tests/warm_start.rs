@@ -2,10 +2,10 @@
 //! the root, and extrapolating root estimates (task directions) and increments (along ker J) lands
 //! the first iterate of most samples within ε_lim, so most samples need no correction at all.
 
-use elude::objective::SampleInfo;
-use elude::solver::{JacobianPolicy, Settings, Solver, Status};
-use elude::suite;
-use elude::task::Target;
+use elude::inverse::objective::SampleInfo;
+use elude::inverse::solver::{JacobianPolicy, Settings, Solver, Status};
+use elude::inverse::task::Target;
+use elude::runs::suite;
 
 /// Solved at a loose tolerance, a solution is off its root by up to `‖J_e⁻¹‖·ε_lim`; the estimate
 /// `q + J_e⁻¹ ε(q)` (with the factor of the last `J_e`, taken one iterate or, with reuse, some
@@ -94,8 +94,8 @@ fn quadratic_warm_start_lands_within_tolerance_at_most_samples() {
 /// linear extrapolation (`O(Δt²)`, ~2e-6) and again to the quadratic one (`O(Δt³)`, ~1e-8).
 #[test]
 fn each_extrapolation_order_lowers_the_first_residual_tenfold() {
-    use elude::solver::WarmStart;
-    use elude::tracker::Tracker;
+    use elude::control::tracker::Tracker;
+    use elude::inverse::solver::WarmStart;
     for name in ["s61_euclid_limited", "s63_cyclic_free"] {
         let medians: Vec<f64> = [WarmStart::Previous, WarmStart::Linear, WarmStart::Quadratic]
             .into_iter()

@@ -13,20 +13,20 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use elude::avoidance::{ConstraintKind, MarginMode, ObstacleConstraint};
-use elude::chain::Chain;
-use elude::extended::Problem;
-use elude::kinematics::tip_pose;
-use elude::objective::{MinDisplacement, Objective};
-use elude::obstacle::motion::{Pose, Static};
-use elude::obstacle::superquadric::Superquadric;
-use elude::path::Path;
-use elude::penalty::Penalty;
-use elude::scalar::{IDENTITY, Mat3, Vec3};
-use elude::solver::Settings;
-use elude::suite;
-use elude::task::Task;
-use elude::tracker::Tracker;
+use elude::avoidance::constraint::{ConstraintKind, MarginMode, ObstacleConstraint};
+use elude::avoidance::obstacle::motion::{Pose, Static};
+use elude::avoidance::obstacle::superquadric::Superquadric;
+use elude::avoidance::penalty::Penalty;
+use elude::control::path::Path;
+use elude::control::tracker::Tracker;
+use elude::inverse::extended::Problem;
+use elude::inverse::objective::{MinDisplacement, Objective};
+use elude::inverse::solver::Settings;
+use elude::inverse::task::Task;
+use elude::kinematics::forward::tip_pose;
+use elude::kinematics::scalar::{IDENTITY, Mat3, Vec3};
+use elude::model::chain::Chain;
+use elude::runs::suite;
 
 /// Everything needed to (re)build a tracker.
 pub type Build = Box<dyn Fn() -> Tracker>;
@@ -79,7 +79,7 @@ pub fn panda_missing(what: &str) {
 
 /// The Panda chain, `panda_link0` → `panda_hand_tcp`.
 pub fn panda_chain(urdf: &std::path::Path) -> Chain {
-    elude::urdf::load_file(urdf, Some("panda_link0"), Some("panda_hand_tcp"), &[]).unwrap()
+    elude::model::urdf::load_file(urdf, Some("panda_link0"), Some("panda_hand_tcp"), &[]).unwrap()
 }
 
 /// Which 7-joint arm.
@@ -103,7 +103,7 @@ impl Arm {
     /// The chain (`None`: the Panda file is absent).
     pub fn chain(self) -> Option<Chain> {
         match self {
-            Arm::Arm7 => Some(elude::robots::arm7()),
+            Arm::Arm7 => Some(elude::model::robots::arm7()),
             Arm::Panda => panda_urdf().map(|p| panda_chain(&p)),
         }
     }
@@ -232,8 +232,8 @@ pub fn describe(id: &str, mut t: Tracker) {
     while let Some(s) = t.step() {
         samples += 1;
         let p = t.problem();
-        let frames = elude::kinematics::frames(&p.chain, t.q()).unwrap();
-        let check = p.objective.check(&elude::objective::TermContext {
+        let frames = elude::kinematics::forward::frames(&p.chain, t.q()).unwrap();
+        let check = p.objective.check(&elude::inverse::objective::TermContext {
             q: t.q(),
             frames: &frames,
             q_prev: t.q(),
@@ -246,7 +246,7 @@ pub fn describe(id: &str, mut t: Tracker) {
         let r = s.report.unwrap();
         iters += r.iterations;
         max_iters = max_iters.max(r.iterations);
-        if r.status != elude::solver::Status::Converged {
+        if r.status != elude::inverse::solver::Status::Converged {
             bad += 1;
         }
         violated += usize::from(s.violated > 0);

@@ -9,7 +9,7 @@
 //! 2. the obstacle poses set since the last tick ([`Controller::set_obstacle_pose`], by index or
 //!    name, optionally with a twist) are extrapolated to `t_k` with their twist for at most
 //!    [`ControllerSettings::sensor_timeout`]; an older measurement is held and reported stale;
-//! 3. the extended model of [`crate::extended`] is solved by [`Solver::solve`] from the extrapolated
+//! 3. the extended model of [`crate::inverse::extended`] is solved by [`Solver::solve`] from the extrapolated
 //!    warm start of [`Settings::warm_start`] (Newton root estimates, see [`Controller`]), with
 //!    Jacobian reuse if set;
 //! 4. the result must lie in the tick box of [`super::limits`] (position range, velocity and
@@ -26,14 +26,14 @@
 //! in `tests/no_alloc.rs`). Its cost is bounded: at most `N_max` corrections of the extended model and
 //! [`super::saturation::MAX_ITERATIONS`] limited iterations.
 
+use crate::avoidance::obstacle::motion::Pose;
 use crate::error::{Error, Result};
-use crate::extended::Problem;
-use crate::kinematics::{Frame, forward};
-use crate::objective::{SampleInfo, TermContext};
-use crate::obstacle::motion::Pose;
-use crate::scalar::{Mat3, Vec3, axis_angle, mat_mul};
-use crate::solver::{Report, Settings, Solver, Status, WarmStart};
-use crate::task::{Target, TaskError};
+use crate::inverse::extended::Problem;
+use crate::inverse::objective::{SampleInfo, TermContext};
+use crate::inverse::solver::{Report, Settings, Solver, Status, WarmStart};
+use crate::inverse::task::{Target, TaskError};
+use crate::kinematics::forward::{Frame, forward};
+use crate::kinematics::scalar::{Mat3, Vec3, axis_angle, mat_mul};
 
 use super::limits::{Bounds, LimitSettings, Limited, TickBox};
 use super::saturation::Saturation;
@@ -248,7 +248,7 @@ impl Controller {
     }
 
     /// Registers the obstacles whose poses the loop will set, by name, with their initial poses.
-    /// Obstacle constraints built with [`crate::avoidance::ObstacleConstraint::for_obstacle`] `i`
+    /// Obstacle constraints built with [`crate::avoidance::constraint::ObstacleConstraint::for_obstacle`] `i`
     /// (the scene does this) then use pose `i` instead of their own motion.
     pub fn with_obstacles(mut self, obstacles: impl IntoIterator<Item = (String, Pose)>) -> Self {
         self.obstacles = obstacles
@@ -260,7 +260,7 @@ impl Controller {
     }
 
     /// Registers the obstacles of a scene with their poses at `t = 0`.
-    pub fn with_scene(self, scene: &crate::scene::Scene) -> Self {
+    pub fn with_scene(self, scene: &crate::avoidance::scene::Scene) -> Self {
         let list: Vec<(String, Pose)> =
             scene.obstacles().iter().map(|o| (o.name.clone(), o.motion.pose(0.0))).collect();
         self.with_obstacles(list)
@@ -610,7 +610,7 @@ impl Controller {
             // null-space motion when it lowered ‖ε‖ (its steps are small descent steps); Newton's
             // unconverged iterates can be anywhere (a target out of reach) and do not.
             let progressed = report.status == Status::IterationLimit
-                && self.solver.settings().rule == crate::solver::Rule::InversionFree
+                && self.solver.settings().rule == crate::inverse::solver::Rule::InversionFree
                 && report.residual < report.initial_residual
                 && self.q_solve.iter().all(|v| v.is_finite());
             let reference = if solved || progressed { Some(&self.q_solve[..]) } else { None };

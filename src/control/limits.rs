@@ -23,9 +23,9 @@
 //! tick reports it. [`Bounds::tick_box`] computes the box; the clamp `q ← min(max(q, lo), hi)` is exact
 //! in floating point up to the rounding of `q_{k−1} ± v dt` (≈ 1e-16 relative).
 
-use crate::chain::Chain;
 use crate::error::{Error, Result};
-use crate::joint::JointKind;
+use crate::model::chain::Chain;
+use crate::model::joint::JointKind;
 
 /// How the controller limits its commands (scenario files: the `[limits]` table).
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]

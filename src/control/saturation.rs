@@ -2,7 +2,7 @@
 //! Flacco, De Luca and Khatib, *Motion control of redundant robots under joint constraints:
 //! saturation in the null space*, ICRA 2012), at position level with Gauss–Newton iterations.
 //!
-//! Notation: `ε(q) = x_d ⊖ f(q)` is the task residual of [`crate::task`] (m entries: metres, and
+//! Notation: `ε(q) = x_d ⊖ f(q)` is the task residual of [`crate::inverse::task`] (m entries: metres, and
 //! radians for the rotation vector of pose tasks), `D = ∂ε/∂q` (m × n; `D = −J`, `J` the task
 //! Jacobian), `[lo, hi]` the tick box of [`super::limits`], `q_ref` the configuration the
 //! optimisation asked for (the extended model's solution, which already contains the null-space
@@ -38,10 +38,10 @@
 //! iteration: one forward pass with frame derivatives (`O(n²)`) and at most `n + 1` Cholesky
 //! factorisations of an m × m matrix; nothing is allocated.
 
-use crate::chainrule::FrameDerivatives;
-use crate::extended::Problem;
-use crate::scalar::{Dual64, Mat3};
-use crate::task::{Target, Task, orientation_error};
+use crate::inverse::extended::Problem;
+use crate::inverse::task::{Target, Task, orientation_error};
+use crate::kinematics::chainrule::FrameDerivatives;
+use crate::kinematics::scalar::{Dual64, Mat3};
 
 use super::limits::{Limited, TickBox};
 

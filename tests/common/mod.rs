@@ -4,10 +4,10 @@
 use std::f64::consts::FRAC_PI_2;
 
 use elude::Chain;
-use elude::extended::{EvalContext, Extended, Problem, offset_task_vector};
-use elude::joint::{Joint, JointKind, Limits, Link, Origin};
-use elude::linalg::null_space;
-use elude::task::Target;
+use elude::inverse::extended::{EvalContext, Extended, Problem, offset_task_vector};
+use elude::inverse::linalg::null_space;
+use elude::inverse::task::Target;
+use elude::model::joint::{Joint, JointKind, Limits, Link, Origin};
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

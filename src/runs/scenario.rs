@@ -1,0 +1,673 @@
+//! Scenario files (TOML): robot, task, path, objective terms, solver settings, sample period, and named
+//! variants that override any of these.
+//!
+//! ```toml
+//! name = "s63_cyclic_free"
+//! dt = 0.001                       # sample period [s]
+//! q0 = [0.0, 0.3, 0.868, 1.646]    # initial configuration [rad]
+//! [robot]
+//! builtin = "planar_4r"            # or: urdf = "robots/arm7.urdf", root = "base", tip = "tool"
+//! [task]
+//! kind = "planar"                  # planar | position | pose
+//! # rpy = [0.0, 0.0, 0.0]          # pose tasks: constant orientation [rad] (default: the one at q0)
+//! [path]
+//! kind = "circle"                  # line | circle | fixed | samples | poses
+//! center = [0.7, 0.45]
+//! radius = 0.3183098861837907
+//! speed = 0.8
+//! laps = 6
+//! start_angle = 1.5707963267948966
+//! # kind = "line": from, to, duration, accel = 0.25, decel = 0.25; pose tasks may add
+//! #   from_rpy = [r, p, y], to_rpy = [r, p, y] (both or neither), slerped with the position's profile
+//! # kind = "poses": timed knots, the first at t = 0 (the tip at q0), times strictly increasing:
+//! #   points = [{ t = 0.0, xyz = [0.61, -0.07, 0.33], rpy = [0.1, 0.2, 0.3] },
+//! #             { t = 2.0, xyz = [0.63, -0.02, 0.35], rpy = [0.2, 0.1, 0.4] }]
+//! #   profile = "linear"           # linear | smooth (3u² − 2u³ per segment: stops at every knot)
+//! #   rpy on every knot or on none; held after the last knot; duration = the last time
+//! [solver]
+//! rule = "newton"                  # newton | inversion_free
+//! jacobian = "every_iteration"     # every_iteration | reuse (Newton's chord steps, see crate::inverse::solver)
+//! warm_start = "previous"          # previous | linear | quadratic (extrapolated first iterate)
+//! [[objective]]
+//! kind = "min_displacement"        # min_displacement | posture | joint_limits | …
+//! [limits]                         # hard joint limits (crate::control::limits)
+//! enforce = true                   # false: the paper's unlimited method (limits only measured)
+//! velocity_scale = 1.0             # factor on the URDF velocity limits
+//! # velocity = [...]               # per-joint velocity limits [rad/s] replacing the URDF's
+//! # acceleration = [...]           # per-joint acceleration limits [rad/s²] (default: none)
+//! [[obstacles]]
+//! shape = { kind = "sphere", r = 0.05 }
+//! # motion kinds: static | cosine_blend | waypoints | samples (a sensor replayed from CSV,
+//! # see crate::avoidance::obstacle::motion::SampledMotion; `file` relative to this file's folder)
+//! motion = { kind = "samples", file = "ball.csv", rate_hz = 30, noise = 0.002, seed = 1 }
+//! [variants.inversion_free]
+//! solver = { rule = "inversion_free" }
+//! ```
+//!
+//! A variant is a TOML table merged into the base document before it is read: tables merge key by
+//! key, any other value (numbers, strings, arrays such as `objective`) is replaced. Unknown fields are
+//! errors that name the field and list the valid ones. Lengths [m], angles [rad], times [s].
+//!
+//! Orientation (pose tasks) is given once: either constant in `task.rpy` (or, without it, the tip
+//! orientation at `q0`) or along the path (`from_rpy`/`to_rpy` on a line, `rpy` on `poses` knots),
+//! never both; an orientation on the path of a `planar` or `position` task is an error. Angles are URDF
+//! roll-pitch-yaw, `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
+
+use std::collections::BTreeMap;
+use std::path::{Path as FsPath, PathBuf};
+
+use serde::Deserialize;
+
+use crate::control::path::Path;
+use crate::error::{Error, Result};
+use crate::inverse::extended::Problem;
+use crate::inverse::objective::{JointLimits, MinDisplacement, Objective, Posture};
+use crate::inverse::solver::{JacobianPolicy, Rule, Settings, WarmStart};
+use crate::inverse::task::Task;
+use crate::kinematics::scalar::{Mat3, Vec3, rpy_matrix};
+use crate::model::chain::Chain;
+
+/// A scenario document with its variants, before a variant is chosen.
+#[derive(Debug, Clone)]
+pub struct ScenarioFile {
+    /// The scenario's name (`name` field, or the file stem).
+    pub name: String,
+    base: toml::Table,
+    variants: Vec<(String, toml::Table)>,
+    dir: Option<PathBuf>,
+}
+
+impl ScenarioFile {
+    /// Parses scenario text; `dir` resolves relative URDF paths.
+    pub fn parse(text: &str, fallback_name: &str, dir: Option<&FsPath>) -> Result<Self> {
+        let mut base: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Scenario {
+            scenario: fallback_name.into(),
+            message: e.to_string(),
+        })?;
+        let name = match base.get("name") {
+            Some(toml::Value::String(s)) => s.clone(),
+            Some(v) => {
+                return Err(Error::Scenario {
+                    scenario: fallback_name.into(),
+                    message: format!("name = {v}: expected a string"),
+                });
+            }
+            None => fallback_name.to_string(),
+        };
+        let variants = match base.remove("variants") {
+            None => vec![],
+            Some(toml::Value::Table(t)) => t
+                .into_iter()
+                .map(|(k, v)| match v {
+                    toml::Value::Table(t) => Ok((k, t)),
+                    other => Err(Error::Scenario {
+                        scenario: name.clone(),
+                        message: format!("variants.{k} = {other}: expected a table of overrides"),
+                    }),
+                })
+                .collect::<Result<_>>()?,
+            Some(other) => {
+                return Err(Error::Scenario {
+                    scenario: name,
+                    message: format!("variants = {other}: expected a table of named variants"),
+                });
+            }
+        };
+        Ok(ScenarioFile { name, base, variants, dir: dir.map(FsPath::to_path_buf) })
+    }
+
+    /// Reads a scenario file.
+    pub fn load(path: &FsPath) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io { path: path.into(), error })?;
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario");
+        Self::parse(&text, stem, path.parent())
+    }
+
+    /// The robot file the base document names (`[robot] urdf`, resolved against the scenario's folder)
+    /// when it does not exist: such a scenario cannot run here (e.g. one that uses the shared robot
+    /// fixtures outside the repository).
+    pub fn missing_robot(&self) -> Option<PathBuf> {
+        let robot = self.base.get("robot")?.as_table()?;
+        let file = PathBuf::from(robot.get("urdf")?.as_str()?);
+        let path = match &self.dir {
+            Some(d) if file.is_relative() => d.join(file),
+            _ => file,
+        };
+        (!path.exists()).then_some(path)
+    }
+
+    /// The variant names, in file order (TOML tables keep key order).
+    pub fn variant_names(&self) -> Vec<&str> {
+        self.variants.iter().map(|(n, _)| n.as_str()).collect()
+    }
+
+    /// The scenario with `variant`'s overrides applied (`None`: the base document).
+    pub fn resolve(&self, variant: Option<&str>) -> Result<Scenario> {
+        let mut doc = self.base.clone();
+        if let Some(v) = variant {
+            let (_, over) = self.variants.iter().find(|(n, _)| n == v).ok_or_else(|| Error::NotFound {
+                kind: "variant",
+                name: v.into(),
+                valid: self.variant_names().join(", "),
+            })?;
+            merge(&mut doc, over);
+        }
+        let label = match variant {
+            Some(v) => format!("{}/{v}", self.name),
+            None => self.name.clone(),
+        };
+        let spec: Spec = toml::Value::Table(doc).try_into().map_err(|e: toml::de::Error| {
+            Error::Scenario { scenario: label.clone(), message: e.to_string() }
+        })?;
+        Ok(Scenario {
+            name: self.name.clone(),
+            variant: variant.map(str::to_string),
+            spec,
+            dir: self.dir.clone(),
+        })
+    }
+}
+
+fn merge(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+/// A resolved scenario: one variant, typed and ready to build.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Scenario name.
+    pub name: String,
+    /// Variant name, if any.
+    pub variant: Option<String>,
+    /// The typed document.
+    pub spec: Spec,
+    dir: Option<PathBuf>,
+}
+
+/// The typed scenario document.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Scenario name.
+    pub name: Option<String>,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Sample period [s].
+    pub dt: f64,
+    /// Initial configuration (sample 0, not solved).
+    pub q0: Vec<f64>,
+    /// The robot.
+    pub robot: RobotSpec,
+    /// The task.
+    pub task: TaskSpec,
+    /// The path.
+    pub path: PathSpec,
+    /// Solver settings (defaults: Newton, η = 1, ε_lim = 1e-6, N_max = 50).
+    #[serde(default)]
+    pub solver: SolverSpec,
+    /// Objective terms.
+    #[serde(default)]
+    pub objective: Vec<TermSpec>,
+    /// Whether the obstacles' constraints are active (`false`: obstacles only checked, not avoided).
+    #[serde(default = "yes")]
+    pub avoid: bool,
+    /// Obstacles, each with its constraints.
+    #[serde(default)]
+    pub obstacles: Vec<crate::avoidance::scene::ObstacleSpec>,
+    /// Joint limits (default: the URDF's position and velocity limits, enforced).
+    #[serde(default)]
+    pub limits: crate::control::LimitSettings,
+    /// Figure options.
+    #[serde(default)]
+    pub figures: FigureSpec,
+}
+
+/// Which robot.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// A built-in robot: `planar_4r`, `planar_<n>r`, `arm7`.
+    pub builtin: Option<String>,
+    /// A URDF file (relative paths are relative to the scenario file).
+    pub urdf: Option<PathBuf>,
+    /// Root link (URDF).
+    pub root: Option<String>,
+    /// Tip link (URDF).
+    pub tip: Option<String>,
+    /// Link lengths [m] of a planar built-in (overrides the default 0.5 m links).
+    pub lengths: Option<Vec<f64>>,
+    /// Collision radius r_b [m] of links that have none in their description (URDF mesh or box
+    /// geometry); required when such links meet obstacles.
+    pub link_radius: Option<f64>,
+    /// Joints locked at a value [rad or m].
+    #[serde(default)]
+    pub locked: BTreeMap<String, f64>,
+}
+
+/// The task.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// `planar`, `position` or `pose`.
+    pub kind: Task,
+    /// Desired orientation for pose tasks as roll, pitch, yaw [rad] (default: the initial one).
+    pub rpy: Option<[f64; 3]>,
+}
+
+/// The path.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PathSpec {
+    /// Straight line with a trapezoidal velocity profile.
+    Line {
+        /// Start [m] (2 or 3 coordinates).
+        from: Vec<f64>,
+        /// End [m].
+        to: Vec<f64>,
+        /// Duration [s].
+        duration: f64,
+        /// Acceleration fraction of the duration (default 0.25).
+        #[serde(default = "quarter")]
+        accel: f64,
+        /// Deceleration fraction of the duration (default 0.25).
+        #[serde(default = "quarter")]
+        decel: f64,
+        /// Start orientation as roll, pitch, yaw [rad] (pose tasks; give both or neither of
+        /// `from_rpy`, `to_rpy`): slerped to `to_rpy` with the position's profile.
+        from_rpy: Option<[f64; 3]>,
+        /// End orientation as roll, pitch, yaw [rad].
+        to_rpy: Option<[f64; 3]>,
+    },
+    /// Circle at constant speed.
+    Circle {
+        /// Centre [m].
+        center: Vec<f64>,
+        /// Radius [m].
+        radius: f64,
+        /// Speed [m/s].
+        speed: f64,
+        /// Laps.
+        laps: f64,
+        /// Start angle [rad].
+        #[serde(default)]
+        start_angle: f64,
+        /// In-plane axes (default x and y of the base).
+        u: Option<[f64; 3]>,
+        /// Second in-plane axis.
+        v: Option<[f64; 3]>,
+    },
+    /// Fixed point.
+    Fixed {
+        /// The point [m].
+        point: Vec<f64>,
+        /// Duration [s].
+        duration: f64,
+    },
+    /// User samples.
+    Samples {
+        /// One point per solved sample [m].
+        points: Vec<Vec<f64>>,
+    },
+    /// Timed knots ([`Path::Poses`]).
+    Poses {
+        /// The knots: the first at `t = 0`, times strictly increasing.
+        points: Vec<KnotSpec>,
+        /// `linear` (default) or `smooth` (the tip stops at every knot).
+        #[serde(default)]
+        profile: crate::control::path::Profile,
+    },
+}
+
+/// One knot of a `poses` path.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KnotSpec {
+    /// Time [s].
+    pub t: f64,
+    /// Position [m] (2 or 3 coordinates).
+    pub xyz: Vec<f64>,
+    /// Orientation as roll, pitch, yaw [rad]: on every knot (pose tasks) or on none.
+    pub rpy: Option<[f64; 3]>,
+}
+
+fn quarter() -> f64 {
+    0.25
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// `newton` or `inversion_free`.
+    #[serde(default = "newton")]
+    pub rule: Rule,
+    /// Step factor η.
+    #[serde(default = "one")]
+    pub eta: f64,
+    /// Tolerance ε_lim.
+    #[serde(default = "micro")]
+    pub eps_lim: f64,
+    /// Iteration limit N_max.
+    #[serde(default = "fifty")]
+    pub n_max: usize,
+    /// When Newton rebuilds `J_e`: `every_iteration` (default, eq. 18) or `reuse` (chord steps with
+    /// the last factor while they contract; see [`crate::inverse::solver`]).
+    #[serde(default)]
+    pub jacobian: JacobianPolicy,
+    /// First iterate of each sample: `previous` (default), `linear` or `quadratic` extrapolation of
+    /// the previous solutions (see [`crate::inverse::solver::WarmStart`]).
+    #[serde(default)]
+    pub warm_start: WarmStart,
+}
+
+impl Default for SolverSpec {
+    fn default() -> Self {
+        SolverSpec {
+            rule: Rule::Newton,
+            eta: 1.0,
+            eps_lim: 1e-6,
+            n_max: 50,
+            jacobian: JacobianPolicy::default(),
+            warm_start: WarmStart::default(),
+        }
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+fn newton() -> Rule {
+    Rule::Newton
+}
+fn one() -> f64 {
+    1.0
+}
+fn micro() -> f64 {
+    1e-6
+}
+fn fifty() -> usize {
+    50
+}
+
+/// One objective term.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TermSpec {
+    /// `½ Σ μᵢ (qᵢ − qᵢ(k−1))²`.
+    MinDisplacement {
+        /// Term weight (default 1).
+        #[serde(default = "one")]
+        weight: f64,
+        /// Per-joint μ (default all 1).
+        mu: Option<Vec<f64>>,
+    },
+    /// `½ Σ wᵢ (qᵢ − q_restᵢ)²`.
+    Posture {
+        /// Term weight (default 1).
+        #[serde(default = "one")]
+        weight: f64,
+        /// Per-joint weights (default all 1).
+        weights: Option<Vec<f64>>,
+        /// Rest posture (default `q0`).
+        rest: Option<Vec<f64>>,
+    },
+    /// Joint-limit distance.
+    JointLimits {
+        /// Term weight (default 1).
+        #[serde(default = "one")]
+        weight: f64,
+        /// Per-joint weights (default all 1).
+        weights: Option<Vec<f64>>,
+    },
+}
+
+/// Figure options.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct FigureSpec {
+    /// Time between drawn arm configurations [s] (default: about 12 snapshots).
+    pub every: Option<f64>,
+    /// Draw only the first `window` seconds (e.g. one lap of a cyclic path).
+    pub window: Option<f64>,
+}
+
+/// Everything needed to run a scenario.
+#[derive(Debug)]
+pub struct Built {
+    /// The problem (robot, task, objective).
+    pub problem: Problem,
+    /// Solver settings.
+    pub settings: Settings,
+    /// The path.
+    pub path: Path,
+    /// Sample period [s].
+    pub dt: f64,
+    /// Initial configuration.
+    pub q0: Vec<f64>,
+    /// Orientation target for pose tasks.
+    pub rotation: Option<Mat3<f64>>,
+    /// The obstacles of the scene (for the monitor and the figures).
+    pub scene: crate::avoidance::scene::Scene,
+    /// Joint limits.
+    pub limits: crate::control::LimitSettings,
+}
+
+impl Scenario {
+    /// A label `name/variant`.
+    pub fn label(&self) -> String {
+        match &self.variant {
+            Some(v) => format!("{}/{v}", self.name),
+            None => self.name.clone(),
+        }
+    }
+
+    fn err(&self, message: impl Into<String>) -> Error {
+        Error::Scenario { scenario: self.label(), message: message.into() }
+    }
+
+    /// Loads the robot of the scenario.
+    pub fn chain(&self) -> Result<Chain> {
+        let r = &self.spec.robot;
+        let locked: Vec<(String, f64)> = r.locked.iter().map(|(k, v)| (k.clone(), *v)).collect();
+        let chain = match (&r.builtin, &r.urdf) {
+            (Some(_), Some(_)) => return Err(self.err("robot: give either `builtin` or `urdf`, not both")),
+            (None, None) => {
+                return Err(self.err("robot: give `builtin` (planar_4r, planar_<n>r, arm7) or `urdf`"));
+            }
+            (Some(name), None) => match &r.lengths {
+                Some(lengths) => {
+                    if !name.starts_with("planar") {
+                        return Err(
+                            self.err(format!("robot.lengths applies to planar built-ins, not '{name}'"))
+                        );
+                    }
+                    Chain::planar(lengths, r.link_radius.unwrap_or(0.05))?
+                }
+                None => crate::model::robots::builtin(name)?,
+            },
+            (None, Some(file)) => {
+                let path = match &self.dir {
+                    Some(d) if file.is_relative() => d.join(file),
+                    _ => file.clone(),
+                };
+                crate::model::urdf::load_file(&path, r.root.as_deref(), r.tip.as_deref(), &locked)?
+            }
+        };
+        Ok(chain)
+    }
+
+    /// Builds the problem, settings, path and scene.
+    pub fn build(&self) -> Result<Built> {
+        let s = &self.spec;
+        let chain = self.chain()?;
+        let n = chain.dof();
+        if s.q0.len() != n {
+            return Err(self.err(format!("q0 has {} values; the robot has {n} joints", s.q0.len())));
+        }
+        crate::error::check_finite("q0", &s.q0)?;
+        let dim = match s.task.kind {
+            Task::Planar => 2,
+            _ => 3,
+        };
+        let point = |field: &str, v: &[f64]| -> Result<Vec3<f64>> {
+            if v.len() != dim && !(dim == 2 && v.len() == 3) {
+                return Err(self.err(format!(
+                    "path.{field} has {} coordinates; a {} task needs {dim}",
+                    v.len(),
+                    s.task.kind.name()
+                )));
+            }
+            Ok([v[0], v[1], v.get(2).copied().unwrap_or(0.0)])
+        };
+        let rpy = |field: &str, v: &[f64; 3]| -> Result<Mat3<f64>> {
+            crate::error::check_finite(&format!("path.{field}"), v)?;
+            Ok(rpy_matrix(*v))
+        };
+        let path = match &s.path {
+            PathSpec::Line { from, to, duration, accel, decel, from_rpy, to_rpy } => Path::Line {
+                from: point("from", from)?,
+                to: point("to", to)?,
+                duration: *duration,
+                accel: *accel,
+                decel: *decel,
+                orientation: match (from_rpy, to_rpy) {
+                    (None, None) => None,
+                    (Some(a), Some(b)) => Some([rpy("from_rpy", a)?, rpy("to_rpy", b)?]),
+                    _ => {
+                        return Err(self.err(
+                            "path: give both path.from_rpy and path.to_rpy (start and end orientations) or neither",
+                        ));
+                    }
+                },
+            },
+            PathSpec::Circle { center, radius, speed, laps, start_angle, u, v } => Path::Circle {
+                center: point("center", center)?,
+                radius: *radius,
+                speed: *speed,
+                laps: *laps,
+                start_angle: *start_angle,
+                u: u.unwrap_or([1.0, 0.0, 0.0]),
+                v: v.unwrap_or([0.0, 1.0, 0.0]),
+            },
+            PathSpec::Fixed { point: p, duration } => {
+                Path::Fixed { point: point("point", p)?, duration: *duration }
+            }
+            PathSpec::Samples { points } => {
+                Path::Samples { points: points.iter().map(|p| point("points", p)).collect::<Result<_>>()? }
+            }
+            PathSpec::Poses { points: knots, profile } => {
+                let rotations = match knots.iter().position(|k| k.rpy.is_some()) {
+                    None => None,
+                    Some(with) => {
+                        let mut r = Vec::with_capacity(knots.len());
+                        for (i, k) in knots.iter().enumerate() {
+                            let Some(v) = &k.rpy else {
+                                return Err(self.err(format!(
+                                    "path.points[{i}].rpy is missing: give rpy on every knot \
+                                     (points[{with}] has one) or on none"
+                                )));
+                            };
+                            r.push(rpy(&format!("points[{i}].rpy"), v)?);
+                        }
+                        Some(r)
+                    }
+                };
+                Path::Poses {
+                    times: knots.iter().map(|k| k.t).collect(),
+                    points: knots
+                        .iter()
+                        .enumerate()
+                        .map(|(i, k)| point(&format!("points[{i}].xyz"), &k.xyz))
+                        .collect::<Result<_>>()?,
+                    rotations,
+                    profile: *profile,
+                }
+            }
+        };
+        path.validate()?;
+        if path.prescribes_orientation() {
+            if s.task.kind != Task::Pose {
+                return Err(self.err(format!(
+                    "the path prescribes an orientation (rpy), which needs task.kind = \"pose\", not \"{}\"",
+                    s.task.kind.name()
+                )));
+            }
+            if s.task.rpy.is_some() {
+                return Err(self.err(
+                    "both task.rpy and the path give an orientation: give the orientation either in \
+                     task.rpy or on the path",
+                ));
+            }
+        }
+        let ones = vec![1.0; n];
+        let per_joint = |field: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>> {
+            let v = v.clone().unwrap_or_else(|| ones.clone());
+            if v.len() != n {
+                return Err(
+                    self.err(format!("objective.{field} has {} values; the robot has {n} joints", v.len()))
+                );
+            }
+            Ok(v)
+        };
+        let mut objective = Objective::new();
+        for t in &s.objective {
+            match t {
+                TermSpec::MinDisplacement { weight, mu } => {
+                    objective.push(*weight, Box::new(MinDisplacement::new(per_joint("mu", mu)?)?))?
+                }
+                TermSpec::Posture { weight, weights, rest } => {
+                    let rest = per_joint("rest", &rest.clone().or_else(|| Some(s.q0.clone())))?;
+                    objective.push(*weight, Box::new(Posture::new(per_joint("weights", weights)?, rest)?))?
+                }
+                TermSpec::JointLimits { weight, weights } => objective
+                    .push(*weight, Box::new(JointLimits::new(&chain, per_joint("weights", weights)?)?))?,
+            }
+        }
+        // Files named by obstacle motions are relative to the scenario file's folder.
+        let mut obstacles = s.obstacles.clone();
+        if let Some(dir) = &self.dir {
+            for m in obstacles.iter_mut().filter_map(|o| o.motion.as_mut()) {
+                m.resolve_files(dir);
+            }
+        }
+        let scene = crate::avoidance::scene::Scene::build(&obstacles, &chain, s.robot.link_radius, s.avoid)
+            .map_err(|e| self.err(e.to_string()))?;
+        for term in scene.constraint_terms() {
+            objective.push(term.0, term.1)?;
+        }
+        let settings = Settings {
+            rule: s.solver.rule,
+            eta: s.solver.eta,
+            eps_lim: s.solver.eps_lim,
+            n_max: s.solver.n_max,
+            jacobian: s.solver.jacobian,
+            warm_start: s.solver.warm_start,
+            ..Settings::default()
+        };
+        settings.validate().map_err(|e| self.err(format!("solver: {e}")))?;
+        if !(s.dt > 0.0 && s.dt.is_finite()) {
+            return Err(self.err(format!("dt = {}: expected a finite sample period > 0 [s]", s.dt)));
+        }
+        crate::control::Bounds::new(&chain, &s.limits).map_err(|e| self.err(e.to_string()))?;
+        let problem = Problem { chain, task: s.task.kind, objective };
+        problem.validate()?;
+        Ok(Built {
+            problem,
+            settings,
+            path,
+            dt: s.dt,
+            q0: s.q0.clone(),
+            rotation: s.task.rpy.map(rpy_matrix),
+            scene,
+            limits: s.limits.clone(),
+        })
+    }
+}

@@ -1,0 +1,89 @@
+//! Running scenarios, and the built-in reference suite of the paper (embedded, so the main job needs
+//! no file): the nine scenarios of the paper notes on the planar 4R and three 3-D scenarios on `arm7`, each with
+//! its variants.
+
+use crate::control::tracker::{Tracker, Trajectory};
+use crate::error::{Error, Result};
+use crate::runs::report::Summary;
+use crate::runs::scenario::{Scenario, ScenarioFile};
+
+/// The built-in scenarios: `(name, TOML text)`, in suite order.
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("s61_euclid_external", include_str!("../../scenarios/s61_euclid_external.toml")),
+    ("s61_euclid_internal", include_str!("../../scenarios/s61_euclid_internal.toml")),
+    ("s61_euclid_limited", include_str!("../../scenarios/s61_euclid_limited.toml")),
+    ("s621_pseudo_circle_internal", include_str!("../../scenarios/s621_pseudo_circle_internal.toml")),
+    ("s622_superquadric_rect_limited", include_str!("../../scenarios/s622_superquadric_rect_limited.toml")),
+    ("s63_cyclic_free", include_str!("../../scenarios/s63_cyclic_free.toml")),
+    ("s63_cyclic_obstacle", include_str!("../../scenarios/s63_cyclic_obstacle.toml")),
+    ("s64_moving_fixed_ee", include_str!("../../scenarios/s64_moving_fixed_ee.toml")),
+    ("s64_moving_linear", include_str!("../../scenarios/s64_moving_linear.toml")),
+    ("s3d_moving_sphere", include_str!("../../scenarios/s3d_moving_sphere.toml")),
+    ("s3d_pose_circle_box", include_str!("../../scenarios/s3d_pose_circle_box.toml")),
+    ("s3d_samples_multi", include_str!("../../scenarios/s3d_samples_multi.toml")),
+    ("s3d_sensed_sphere", include_str!("../../scenarios/s3d_sensed_sphere.toml")),
+    ("s3d_jump_reach", include_str!("../../scenarios/s3d_jump_reach.toml")),
+    ("arm7_pose_sphere", include_str!("../../scenarios/arm7_pose_sphere.toml")),
+    ("panda_pose_sphere", include_str!("../../scenarios/panda_pose_sphere.toml")),
+];
+
+/// The folder the built-in scenarios' relative paths (a sensor's CSV, a URDF) are relative to: the
+/// repository's `scenarios/`.
+pub fn builtin_dir() -> &'static std::path::Path {
+    std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios"))
+}
+
+/// A built-in scenario by name.
+pub fn builtin(name: &str) -> Result<ScenarioFile> {
+    let (_, text) = BUILTIN.iter().find(|(n, _)| *n == name).ok_or_else(|| Error::NotFound {
+        kind: "scenario",
+        name: name.into(),
+        valid: BUILTIN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
+    })?;
+    ScenarioFile::parse(text, name, Some(builtin_dir()))
+}
+
+/// Every built-in scenario, parsed.
+pub fn builtins() -> Result<Vec<ScenarioFile>> {
+    BUILTIN.iter().map(|(n, t)| ScenarioFile::parse(t, n, Some(builtin_dir()))).collect()
+}
+
+/// An SVG figure and the file name it is meant for.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// File name, e.g. `configurations.svg`.
+    pub file: String,
+    /// The SVG document.
+    pub svg: String,
+}
+
+/// What one run produced.
+#[derive(Debug)]
+pub struct RunOutput {
+    /// The summary.
+    pub summary: Summary,
+    /// Every sample.
+    pub trajectory: Trajectory,
+    /// Figures.
+    pub figures: Vec<Figure>,
+}
+
+/// Runs a resolved scenario: builds it, tracks its path with the clearance monitor attached, and
+/// draws its figures.
+pub fn run(scenario: &Scenario) -> Result<RunOutput> {
+    let built = scenario.build()?;
+    let monitor = built.scene.monitor(&built.problem.chain)?;
+    let mut tracker =
+        Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?
+            .with_limits(&built.limits)?;
+    if let Some(m) = monitor {
+        tracker = tracker.with_monitor(Box::new(m));
+    }
+    let chain = tracker.problem().chain.clone();
+    let task = tracker.problem().task;
+    let trajectory = tracker.run();
+    let variant = scenario.variant.clone().unwrap_or_else(|| "base".into());
+    let summary = Summary::new(&scenario.name, &variant, &trajectory);
+    let figures = crate::runs::figures::draw(scenario, &chain, task, &built.scene, &built.path, &trajectory)?;
+    Ok(RunOutput { summary, trajectory, figures })
+}
