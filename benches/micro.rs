@@ -19,7 +19,7 @@ use elude::kinematics::forward::{Frame, forward, jacobian};
 mod common;
 use common::Arm;
 
-fn kernels(c: &mut Criterion, id: &str, t: &Tracker, rotation: elude::kinematics::scalar::Mat3<f64>) {
+fn kernels(c: &mut Criterion, id: &str, t: &Tracker, rotation: elude::scalar::Mat3<f64>) {
     let p = t.problem();
     let q = t.q().to_vec();
     let n = p.dof();
@@ -60,7 +60,7 @@ fn kernels(c: &mut Criterion, id: &str, t: &Tracker, rotation: elude::kinematics
 
 fn micro(c: &mut Criterion) {
     let t = common::scenario("s61_euclid_limited", "avoid");
-    kernels(c, "4r_s61", &t, elude::kinematics::scalar::IDENTITY);
+    kernels(c, "4r_s61", &t, elude::scalar::IDENTITY);
     for arm in [Arm::Arm7, Arm::Panda] {
         let Some(chain) = arm.chain() else {
             common::panda_missing("micro/panda");

@@ -241,7 +241,7 @@ impl Peer {
 }
 
 /// The targets of a path, samples 1…K, as k isometries with a fixed rotation.
-fn targets(path: &Path, dt: f64, rotation: &elude::kinematics::scalar::Mat3<f64>) -> Vec<k::Isometry3<f64>> {
+fn targets(path: &Path, dt: f64, rotation: &elude::scalar::Mat3<f64>) -> Vec<k::Isometry3<f64>> {
     let r = rotation;
     let m = k::nalgebra::Matrix3::new(
         r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
@@ -292,7 +292,7 @@ fn peer_k(c: &mut Criterion) {
         "tip_joint",
         &q0,
         true,
-        targets(&path, 0.001, &elude::kinematics::scalar::IDENTITY),
+        targets(&path, 0.001, &elude::scalar::IDENTITY),
     );
     check_same_tip(&peer, &t4.problem().chain, &q0);
     bench_peer(c, "4r_circle", peer);

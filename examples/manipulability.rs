@@ -14,7 +14,7 @@ use elude::inverse::extended::Problem;
 use elude::inverse::objective::{MinDisplacement, Objective, Term, TermContext};
 use elude::inverse::solver::{Settings, Status};
 use elude::inverse::task::Task;
-use elude::kinematics::scalar::Scalar;
+use elude::scalar::Scalar;
 
 /// `φ = −det(J Jᵀ)` for a planar arm with joints about z [m⁴].
 #[derive(Debug)]

@@ -16,7 +16,7 @@ use elude::control::{Controller, ControllerSettings, LimitSettings, Twist};
 use elude::inverse::solver::Status;
 use elude::inverse::task::Target;
 use elude::kinematics::forward::tip_pose;
-use elude::kinematics::scalar::{IDENTITY, axis_angle, mat_mul};
+use elude::scalar::{IDENTITY, axis_angle, mat_mul};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

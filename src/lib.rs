@@ -8,6 +8,7 @@ pub mod inverse;
 pub mod kinematics;
 pub mod model;
 pub mod runs;
+pub mod scalar;
 
 pub use control::{Controller, ControllerSettings, LimitSettings, path::Path, tracker::Tracker};
 pub use error::{Error, Result};

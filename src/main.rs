@@ -113,7 +113,7 @@ fn real_main() -> Result<()> {
         }
         Command::Fk { file, tip, root, q } => {
             let chain = elude::model::urdf::load_file(&file, root.as_deref(), Some(&tip), &[])?;
-            let json = elude::model::urdf::fk_json(&chain, &q)?;
+            let json = elude::kinematics::forward::fk_json(&chain, &q)?;
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }

@@ -83,13 +83,13 @@ fn placed(
     let planar = shape.is_planar();
     let angles = common::uniform(rng, 3, -3.0, 3.0);
     let rpy = if planar { [0.0, 0.0, angles[2]] } else { [angles[0], angles[1], angles[2]] };
-    let rotation = elude::kinematics::scalar::rpy_matrix(rpy);
+    let rotation = elude::scalar::rpy_matrix(rpy);
     let th = rng.random_range(0.0..std::f64::consts::TAU);
     let ph: f64 = if planar { 0.0 } else { rng.random_range(-1.2..1.2) };
     let u_local = [th.cos() * ph.cos(), th.sin() * ph.cos(), ph.sin()];
     let r = surface_radius(shape, &u_local) * factor;
     // centre = x − R u_local r, so that x_local = u_local r.
-    let u = elude::kinematics::scalar::mat_vec(&rotation, &u_local);
+    let u = elude::scalar::mat_vec(&rotation, &u_local);
     (Pose { rotation, translation: [x[0] - u[0] * r, x[1] - u[1] * r, x[2] - u[2] * r] }, (k, lambda))
 }
 

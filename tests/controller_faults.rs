@@ -7,7 +7,7 @@ use elude::control::{Controller, ControllerSettings, Tick};
 use elude::inverse::solver::Status;
 use elude::inverse::task::Target;
 use elude::kinematics::forward::tip_pose;
-use elude::kinematics::scalar::Vec3;
+use elude::scalar::Vec3;
 
 /// arm7 holding a 6-D pose beside a sphere (also the loop of `tests/no_alloc.rs`).
 const SCENE: &str = include_str!("data/arm7_sphere_loop.toml");
@@ -60,7 +60,7 @@ impl Rig {
 }
 
 fn ball(xyz: Vec3<f64>) -> Pose {
-    Pose { rotation: elude::kinematics::scalar::IDENTITY, translation: xyz }
+    Pose { rotation: elude::scalar::IDENTITY, translation: xyz }
 }
 
 #[test]

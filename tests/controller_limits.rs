@@ -9,7 +9,7 @@ use elude::inverse::objective::{JointLimits, MinDisplacement, Objective};
 use elude::inverse::solver::{JacobianPolicy, Settings, Status, WarmStart};
 use elude::inverse::task::{Target, Task};
 use elude::kinematics::forward::tip_pose;
-use elude::kinematics::scalar::{Mat3, axis_angle, mat_mul};
+use elude::scalar::{Mat3, axis_angle, mat_mul};
 use elude::{Chain, Error};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

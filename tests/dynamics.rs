@@ -5,9 +5,9 @@
 use approx::{assert_abs_diff_eq, assert_relative_eq};
 use elude::error::Error;
 use elude::kinematics::dynamics::{Dynamics, inverse_dynamics, torques_along};
-use elude::kinematics::scalar::{IDENTITY, Mat3, axis_angle, rpy_matrix};
 use elude::model::chain::Chain;
 use elude::model::joint::{Inertial, Joint, JointKind, Limits, Link, Origin};
+use elude::scalar::{IDENTITY, Mat3, axis_angle, rpy_matrix};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

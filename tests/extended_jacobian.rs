@@ -55,10 +55,7 @@ fn spatial_7_joint_extended_jacobian_matches_finite_differences() {
             let problem = Problem { objective: objective(&chain, &rest), chain: chain.clone(), task };
             // A target near the current pose, so the orientation error stays well below π.
             let tip = elude::kinematics::forward::tip_pose(&chain, &q).unwrap();
-            let rot = elude::kinematics::scalar::mat_mul(
-                &tip.r,
-                &elude::kinematics::scalar::axis_angle(&[0.6, 0.0, 0.8], 0.4),
-            );
+            let rot = elude::scalar::mat_mul(&tip.r, &elude::scalar::axis_angle(&[0.6, 0.0, 0.8], 0.4));
             let target =
                 Target { position: [tip.p[0] + 0.05, tip.p[1] - 0.02, tip.p[2] + 0.01], rotation: rot };
             worst = worst.max(je_vs_fd(&problem, &target, &q_prev, &q));

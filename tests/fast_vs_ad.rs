@@ -19,8 +19,8 @@ use elude::inverse::objective::{
     JointLimits, MinDisplacement, Objective, Posture, SampleInfo, Term, TermContext,
 };
 use elude::inverse::task::{Target, Task};
-use elude::kinematics::scalar::{Scalar, axis_angle, c};
 use elude::model::joint::{Joint, JointKind, Limits, Link, Origin};
+use elude::scalar::{Scalar, axis_angle, c};
 use nalgebra::DMatrix;
 
 const TOL: f64 = 1e-12;

@@ -2,7 +2,7 @@
 
 use approx::assert_relative_eq;
 use elude::avoidance::obstacle::{CosineBlend, Motion, MotionSpec, Pose, PoseParams, Static, Waypoints};
-use elude::kinematics::scalar::Dual64;
+use elude::scalar::Dual64;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

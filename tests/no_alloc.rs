@@ -137,10 +137,7 @@ fn controller_allocations() -> (usize, usize, usize) {
             target.position[2] = f64::NAN;
         }
         if k < 3500 {
-            let ball = Pose {
-                rotation: elude::kinematics::scalar::IDENTITY,
-                translation: [0.3, -0.6 + 0.2 * s, 0.9],
-            };
+            let ball = Pose { rotation: elude::scalar::IDENTITY, translation: [0.3, -0.6 + 0.2 * s, 0.9] };
             c.set_obstacle_pose(0, &ball, None).unwrap();
         }
         let t = c.step(&target);

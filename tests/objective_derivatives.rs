@@ -75,10 +75,7 @@ impl Term for TipHeight {
     fn name(&self) -> &str {
         "tip_height"
     }
-    fn value<T: elude::kinematics::scalar::Scalar>(
-        &self,
-        ctx: &elude::inverse::objective::TermContext<'_, T>,
-    ) -> T {
+    fn value<T: elude::scalar::Scalar>(&self, ctx: &elude::inverse::objective::TermContext<'_, T>) -> T {
         let tip = &ctx.frames[ctx.frames.len() - 1];
         tip.p[2] * tip.p[2] + (ctx.q[0] - T::from(ctx.t)).sin()
     }

@@ -17,9 +17,7 @@ use elude::inverse::extended::{EvalContext, Extended, Problem};
 use elude::inverse::objective::{MinDisplacement, Objective, SampleInfo};
 use elude::inverse::solver::{Settings, Solver, Status};
 use elude::inverse::task::{Target, Task, continuous_rotation_vector, orientation_error};
-use elude::kinematics::scalar::{
-    Dual64, HyperDual64, IDENTITY, Mat3, Scalar, Vec3, axis_angle, lift33, mat_mul,
-};
+use elude::scalar::{Dual64, HyperDual64, IDENTITY, Mat3, Scalar, Vec3, axis_angle, lift33, mat_mul};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 

@@ -15,7 +15,7 @@ use elude::avoidance::pair_distance::{
     ClosestKind, capsule_capsule, point_segment_closest, point_segment_distance2, segment_segment_closest,
     segment_segment_distance, segment_segment_distance2, sphere_capsule, sphere_sphere,
 };
-use elude::kinematics::scalar::{Dual64, HyperDual64, Scalar};
+use elude::scalar::{Dual64, HyperDual64, Scalar};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -7,8 +7,8 @@ use approx::assert_relative_eq;
 use elude::control::path::{Path, Profile, slerp, trapezoid};
 use elude::inverse::task::orientation_error;
 use elude::kinematics::forward::tip_pose;
-use elude::kinematics::scalar::{Mat3, Vec3, rpy_matrix};
 use elude::runs::scenario::ScenarioFile;
+use elude::scalar::{Mat3, Vec3, rpy_matrix};
 use rand::Rng;
 
 /// The angle [rad] between two rotations, `‖log(a bᵀ)‖`.
@@ -423,7 +423,7 @@ fn arm7_tracks_timed_poses_to_1e6() {
             let k = (t / 1e-3_f64).round() as usize;
             let xd = &traj.xd[k * 6..k * 6 + 6];
             let want = rpy_matrix([rpy0[0] + dr[0], rpy0[1] + dr[1], rpy0[2] + dr[2]]);
-            let v = orientation_error(&want, &elude::kinematics::scalar::IDENTITY);
+            let v = orientation_error(&want, &elude::scalar::IDENTITY);
             for a in 0..3 {
                 assert_relative_eq!(xd[a], p0[a] + dp[a], epsilon = 1e-12);
                 assert_relative_eq!(xd[3 + a], v[a], epsilon = 1e-9);

@@ -72,7 +72,7 @@ fn check(robot: &str) {
         }
         // The JSON view agrees with the kernels.
         if i == 0 {
-            let json = elude::model::urdf::fk_json(&chain, &q).expect("fk_json");
+            let json = elude::kinematics::forward::fk_json(&chain, &q).expect("fk_json");
             assert_eq!(json["position"].as_array().map(Vec::len), Some(3));
             assert_eq!(json["rotation"].as_array().map(Vec::len), Some(3));
             assert_eq!(json["jacobian"].as_array().map(Vec::len), Some(6));

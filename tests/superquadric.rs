@@ -3,7 +3,7 @@
 
 use approx::assert_relative_eq;
 use elude::avoidance::obstacle::{Pose, PoseParams, Superquadric};
-use elude::kinematics::scalar::{Dual64, HyperDual64};
+use elude::scalar::{Dual64, HyperDual64};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -149,7 +149,7 @@ fn exercise(text: &str, tip: &str) -> usize {
         if let Ok(chain) = elude::model::urdf::load_str(text, "fuzz.urdf", root, tip, &[]) {
             loaded += 1;
             let q = vec![0.1; chain.dof()];
-            let _ = elude::model::urdf::fk_json(&chain, &q);
+            let _ = elude::kinematics::forward::fk_json(&chain, &q);
             let _ = elude::model::urdf::inspect_str(text, "fuzz.urdf", root, tip).map(|r| r.to_string());
         }
     }

@@ -1,7 +1,8 @@
 //! `inspect_str` describes the chain; `fk_json` gives the tip pose and Jacobian as JSON.
 
+use elude::kinematics::forward::fk_json;
 use elude::model::robots::{ARM7_URDF, PLANAR_4R_URDF};
-use elude::model::urdf::{fk_json, inspect_str};
+use elude::model::urdf::inspect_str;
 
 #[test]
 fn inspect_describes_the_chain() {

@@ -24,9 +24,9 @@ use elude::inverse::objective::{MinDisplacement, Objective};
 use elude::inverse::solver::Settings;
 use elude::inverse::task::Task;
 use elude::kinematics::forward::tip_pose;
-use elude::kinematics::scalar::{IDENTITY, Mat3, Vec3};
 use elude::model::chain::Chain;
 use elude::runs::suite;
+use elude::scalar::{IDENTITY, Mat3, Vec3};
 
 /// Everything needed to (re)build a tracker.
 pub type Build = Box<dyn Fn() -> Tracker>;

@@ -52,7 +52,7 @@ use crate::avoidance::penalty::Penalty;
 use crate::error::{Error, Result};
 use crate::inverse::objective::{ConstraintCheck, SampleInfo, Term, TermContext};
 use crate::kinematics::forward::link_point;
-use crate::kinematics::scalar::{Scalar, Vec3, c};
+use crate::scalar::{Scalar, Vec3, c};
 
 /// How the margin `d_s` enters the constraint: a closed set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -455,7 +455,7 @@ impl Term for ObstacleConstraint {
 // against automatic differentiation and finite differences.
 
 use crate::kinematics::chainrule::{Accumulator, FrameDerivatives};
-use crate::kinematics::scalar::Mat3;
+use crate::scalar::Mat3;
 use nalgebra::{Const, U1};
 use num_dual::{Dual2_64, Dual2SVec64, DualSVec64};
 

@@ -4,6 +4,7 @@
 
 pub mod clearance;
 pub mod constraint;
+pub mod monitor;
 pub mod obstacle;
 pub mod pair_distance;
 pub mod penalty;

@@ -65,7 +65,7 @@
 //! surface distance `h = margin − d` has a gradient of unit length (`∇d` is a unit direction per
 //! closest point), which keeps the penalty's scale independent of the distance.
 
-use crate::kinematics::scalar::{Scalar, Vec3, add_scaled, c, cross, dot, sub};
+use crate::scalar::{Scalar, Vec3, add_scaled, c, cross, dot, sub};
 
 /// Segments with `sin²θ = ‖d₁ × d₂‖²/(‖d₁‖²‖d₂‖²)` at or below this are treated as parallel
 /// (`θ ≲ 10⁻¹²` rad).

@@ -13,7 +13,7 @@
 //! internal penalty). A constraint with `h ≥ 0` is reported as violated by the term that holds it.
 
 use crate::error::{Error, Result};
-use crate::kinematics::scalar::{Scalar, c};
+use crate::scalar::{Scalar, c};
 
 /// Where the internal penalties switch to their finite quadratic continuation: `h_b = −δ`.
 pub const BARRIER_DELTA: f64 = 1e-4;
@@ -102,7 +102,7 @@ impl Penalty {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::scalar::HyperDual64;
+    use crate::scalar::HyperDual64;
 
     fn derivs(p: &Penalty, h: f64) -> (f64, f64, f64) {
         let x = p.apply(HyperDual64::new(h, 1.0, 1.0, 0.0));

@@ -11,10 +11,10 @@ use serde::Deserialize;
 
 use crate::avoidance::clearance::{Capsule, ExactShape, Placement, TrueShape};
 use crate::avoidance::constraint::{ConstraintKind, MarginMode, ObstacleConstraint};
+use crate::avoidance::monitor::{Monitor, Observation};
 use crate::avoidance::obstacle::motion::{Motion, MotionSpec, Pose, PoseParams, Static};
 use crate::avoidance::obstacle::superquadric::Superquadric;
 use crate::avoidance::penalty::Penalty;
-use crate::control::{Monitor, Observation};
 use crate::error::{Error, Result};
 use crate::inverse::objective::DynTerm;
 use crate::kinematics::forward::Frame;

@@ -33,29 +33,12 @@ use crate::inverse::objective::{SampleInfo, TermContext};
 use crate::inverse::solver::{Report, Settings, Solver, Status, WarmStart};
 use crate::inverse::task::{Target, TaskError};
 use crate::kinematics::forward::{Frame, forward};
-use crate::kinematics::scalar::{Mat3, Vec3, axis_angle, mat_mul};
+use crate::scalar::{Mat3, Vec3, axis_angle, mat_mul};
 
 use super::limits::{Bounds, LimitSettings, Limited, TickBox};
 use super::saturation::Saturation;
 
-/// Something evaluated at every tick on the command's frames, e.g. the exact clearance.
-pub trait Monitor: Send + std::fmt::Debug {
-    /// The clearance [m] (negative: penetration) at time `t` for the arm whose frames are given, with
-    /// the obstacles at `poses` (indexed as the controller's obstacles; empty: each obstacle's own
-    /// motion at `t`), and the largest gap between what the constraints promised and what the exact
-    /// distance delivered (`None` when not measured).
-    fn observe(&mut self, t: f64, q: &[f64], frames: &[Frame<f64>], poses: &[Pose]) -> Observation;
-}
-
-/// What a [`Monitor`] measured at one tick.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Observation {
-    /// Exact clearance [m] between the link capsules and the obstacles (negative: penetration depth).
-    pub clearance: Option<f64>,
-    /// Largest shortfall [m] of the exact clearance below the margin the constraints claim to keep, over
-    /// the constraints that are satisfied (`h ≤ 0`); positive means the pseudo-distance over-promised.
-    pub promise_gap: Option<f64>,
-}
+pub use crate::avoidance::monitor::{Monitor, Observation};
 
 /// The settings of a [`Controller`].
 #[derive(Debug, Clone, PartialEq)]

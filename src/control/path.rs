@@ -15,7 +15,7 @@
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 
 use crate::error::{Error, Result};
-use crate::kinematics::scalar::{Mat3, Vec3};
+use crate::scalar::{Mat3, Vec3};
 
 /// A tip path: a closed set of shapes.
 #[derive(Debug, Clone, PartialEq)]

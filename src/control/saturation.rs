@@ -41,7 +41,7 @@
 use crate::inverse::extended::Problem;
 use crate::inverse::task::{Target, Task, orientation_error};
 use crate::kinematics::chainrule::FrameDerivatives;
-use crate::kinematics::scalar::{Dual64, Mat3};
+use crate::scalar::{Dual64, Mat3};
 
 use super::limits::{Limited, TickBox};
 

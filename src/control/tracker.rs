@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::inverse::extended::Problem;
 use crate::inverse::solver::{Report, Settings, Solver, Status};
 use crate::inverse::task::{Target, Task, TaskError, continuous_rotation_vector, orientation_error};
-use crate::kinematics::scalar::{IDENTITY, Mat3};
+use crate::scalar::{IDENTITY, Mat3};
 
 /// One sample's record.
 #[derive(Debug, Clone, Copy, PartialEq)]

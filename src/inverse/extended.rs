@@ -42,8 +42,8 @@ use crate::inverse::objective::{EvalScalar, Objective, TermContext};
 use crate::inverse::task::{Target, Task, orientation_error};
 use crate::kinematics::chainrule::{Accumulator, FrameDerivatives, MAX_POINTS};
 use crate::kinematics::forward::{Frame, forward};
-use crate::kinematics::scalar::{Dual64, HyperDual64, Mat3};
 use crate::model::chain::Chain;
+use crate::scalar::{Dual64, HyperDual64, Mat3};
 
 /// The model a solver works on: the robot, the task and the objective.
 #[derive(Debug)]

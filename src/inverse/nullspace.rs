@@ -26,7 +26,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::kinematics::scalar::Scalar;
+use crate::scalar::Scalar;
 
 /// Largest task dimension (a full pose).
 pub const MAX_TASK: usize = 6;

@@ -38,7 +38,7 @@
 //! is the self-motion space used by the null-space projection.
 
 use crate::kinematics::forward::Frame;
-use crate::kinematics::scalar::{IDENTITY, Mat3, Scalar, Vec3, c, dot};
+use crate::scalar::{IDENTITY, Mat3, Scalar, Vec3, c, dot};
 
 /// The task space: a closed set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -235,7 +235,7 @@ pub fn continuous_rotation_vector(previous: &Vec3<f64>, e: Vec3<f64>) -> Vec3<f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::scalar::axis_angle;
+    use crate::scalar::axis_angle;
 
     #[test]
     fn orientation_error_is_the_rotation_vector() {

@@ -37,8 +37,8 @@
 //! `f64`; the whole set is computed once per evaluation in `O(n²)`.
 
 use crate::kinematics::forward::{Frame, forward_with_trig};
-use crate::kinematics::scalar::{Dual64, HyperDual64, Mat3, Vec3, cross};
 use crate::model::chain::Chain;
+use crate::scalar::{Dual64, HyperDual64, Mat3, Vec3, cross};
 
 /// The frames at `q` and their exact partial derivatives (see the module docs).
 #[derive(Debug, Clone)]

@@ -56,9 +56,9 @@
 //! Units: metres, radians, seconds, kilograms; torques in N·m (forces in N for prismatic joints).
 
 use crate::error::{Error, Result, check_finite};
-use crate::kinematics::scalar::{IDENTITY, Mat3, Vec3, axis_angle, cross, dot, mat_mul, mat_t_vec, mat_vec};
 use crate::model::chain::{Chain, Transform};
 use crate::model::joint::{Inertial, JointKind};
+use crate::scalar::{IDENTITY, Mat3, Vec3, axis_angle, cross, dot, mat_mul, mat_t_vec, mat_vec};
 
 /// The mass properties of the rigid body moved by one actuated joint, in that joint's moved frame.
 #[derive(Debug, Clone, Copy, PartialEq)]

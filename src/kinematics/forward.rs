@@ -10,10 +10,10 @@
 //! (Rodrigues) for a revolute joint, or `p_k(q) = p' + R'·a_k q_k` for a prismatic one. The tip adds
 //! the constant tip placement. Plain arithmetic only, so that nested duals run the same code.
 
-use crate::kinematics::scalar::{
+use crate::model::chain::Chain;
+use crate::scalar::{
     Dual64, Mat3, Scalar, Vec3, add_scaled, axis_angle_sc, c, lift3, mat_mul, mat_mul_f64, mat_vec,
 };
-use crate::model::chain::Chain;
 
 /// A frame's pose in the base frame: `x_base = r · x_frame + p`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,10 +26,7 @@ pub struct Frame<T> {
 
 impl<T: Scalar> Default for Frame<T> {
     fn default() -> Self {
-        Frame {
-            r: crate::kinematics::scalar::lift33(&crate::kinematics::scalar::IDENTITY),
-            p: [T::zero(); 3],
-        }
+        Frame { r: crate::scalar::lift33(&crate::scalar::IDENTITY), p: [T::zero(); 3] }
     }
 }
 
@@ -42,7 +39,7 @@ impl<T: Scalar> Frame<T> {
                 r[i][j] = self.r[i][j].re();
             }
         }
-        Frame { r, p: crate::kinematics::scalar::re3(&self.p) }
+        Frame { r, p: crate::scalar::re3(&self.p) }
     }
 }
 
@@ -66,7 +63,7 @@ pub fn forward_with_trig<T: Scalar>(
 ) {
     debug_assert_eq!(q.len(), chain.dof());
     debug_assert_eq!(frames.len(), chain.dof() + 1);
-    let mut r: Mat3<T> = crate::kinematics::scalar::lift33(&crate::kinematics::scalar::IDENTITY);
+    let mut r: Mat3<T> = crate::scalar::lift33(&crate::scalar::IDENTITY);
     let mut p: Vec3<T> = [T::zero(); 3];
     for (k, seg) in chain.segments().iter().enumerate() {
         let t = mat_vec(&r, &lift3(&seg.placement.trans));
@@ -155,4 +152,21 @@ pub fn link_point<T: Scalar>(frames: &[Frame<T>], k: usize, lambda: f64) -> Vec3
     let b = &frames[k + 1].p;
     let l = c::<T>(lambda);
     [a[0] + l * (b[0] - a[0]), a[1] + l * (b[1] - a[1]), a[2] + l * (b[2] - a[2])]
+}
+
+/// Forward kinematics of the tip at `q` as JSON, in the base (root link) frame:
+/// `{"position": [x, y, z], "rotation": [[..], [..], [..]], "jacobian": [[..]; 6]}`.
+///
+/// `position` is the tip origin (m); `rotation` has 3 rows and maps tip coordinates to root
+/// coordinates; `jacobian` has 6 rows `[vx, vy, vz, wx, wy, wz]` of `n` entries each (velocity of the
+/// tip origin and angular velocity, see [`jacobian`]).
+pub fn fk_json(chain: &Chain, q: &[f64]) -> crate::error::Result<serde_json::Value> {
+    let pose = tip_pose(chain, q)?;
+    let jac = jacobian(chain, q)?;
+    let rows: Vec<Vec<f64>> = (0..6).map(|r| (0..chain.dof()).map(|c| jac[(r, c)]).collect()).collect();
+    Ok(serde_json::json!({
+        "position": pose.p.to_vec(),
+        "rotation": pose.r.iter().map(|row| row.to_vec()).collect::<Vec<_>>(),
+        "jacobian": rows,
+    }))
 }

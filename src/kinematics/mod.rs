@@ -1,8 +1,8 @@
-//! Kinematics over a generic scalar: the scalar trait itself, forward kinematics and the geometric
+//! Kinematics over the generic [`crate::scalar::Scalar`]: rigid poses, forward kinematics and the geometric
 //! Jacobian, the chain rule that turns point derivatives into joint derivatives, and rigid-body
 //! dynamics (inverse dynamics for the torque figures).
 
 pub mod chainrule;
 pub mod dynamics;
 pub mod forward;
-pub mod scalar;
+pub mod pose;

@@ -53,9 +53,9 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder};
 
 use crate::error::{Error, Result};
-use crate::kinematics::scalar::{IDENTITY, Vec3, axis_angle, mat_vec};
 use crate::model::chain::{Chain, Transform};
 use crate::model::joint::{JointKind, Origin};
+use crate::scalar::{IDENTITY, Vec3, axis_angle, mat_vec};
 
 /// The largest number of primitives in an enclosing set of a box or mesh.
 pub const MAX_PIECES: usize = 6;

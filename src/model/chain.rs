@@ -11,8 +11,8 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::error::{Error, Result};
-use crate::kinematics::scalar::{IDENTITY, Mat3, Vec3, axis_angle, mat_mul, mat_vec};
 use crate::model::joint::{Joint, JointKind, Limits, Link, Origin};
+use crate::scalar::{IDENTITY, Mat3, Vec3, axis_angle, mat_mul, mat_vec};
 
 /// A constant rigid transform: `x_parent = rot · x_child + trans`.
 #[derive(Debug, Clone, Copy, PartialEq)]

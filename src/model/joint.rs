@@ -7,7 +7,7 @@
 //! expressed in the joint frame and stored normalised.
 
 use crate::error::{Error, Result};
-use crate::kinematics::scalar::{Mat3, Vec3, rpy_matrix};
+use crate::scalar::{Mat3, Vec3, rpy_matrix};
 
 /// The kind of a joint: a closed set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -35,10 +35,9 @@ use std::path::{Path, PathBuf};
 use crate::model::bodies::{Body, Enclosing};
 
 use crate::error::{Error, Result};
-use crate::kinematics::forward::{jacobian, tip_pose};
-use crate::kinematics::scalar::rpy_matrix;
 use crate::model::chain::Chain;
 use crate::model::joint::{Inertial, Joint, JointKind, Limits, Link, Origin};
+use crate::scalar::rpy_matrix;
 
 /// Loads the chain from `root` to `tip` from URDF text.
 ///
@@ -125,23 +124,6 @@ pub struct ChainReport {
     /// loaded; `None` when not asked for.
     #[expect(clippy::type_complexity, reason = "parts of bodies with their enclosing sets")]
     pub bodies: Option<std::result::Result<Vec<Vec<(Body, Enclosing)>>, String>>,
-}
-
-/// Forward kinematics of the tip at `q` as JSON, in the base (root link) frame:
-/// `{"position": [x, y, z], "rotation": [[..], [..], [..]], "jacobian": [[..]; 6]}`.
-///
-/// `position` is the tip origin (m); `rotation` has 3 rows and maps tip coordinates to root
-/// coordinates; `jacobian` has 6 rows `[vx, vy, vz, wx, wy, wz]` of `n` entries each (velocity of the
-/// tip origin and angular velocity, see [`jacobian`]).
-pub fn fk_json(chain: &Chain, q: &[f64]) -> Result<serde_json::Value> {
-    let pose = tip_pose(chain, q)?;
-    let jac = jacobian(chain, q)?;
-    let rows: Vec<Vec<f64>> = (0..6).map(|r| (0..chain.dof()).map(|c| jac[(r, c)]).collect()).collect();
-    Ok(serde_json::json!({
-        "position": pose.p.to_vec(),
-        "rotation": pose.r.iter().map(|row| row.to_vec()).collect::<Vec<_>>(),
-        "jacobian": rows,
-    }))
 }
 
 fn read(path: &Path) -> Result<String> {

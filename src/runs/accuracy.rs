@@ -34,7 +34,7 @@ use crate::avoidance::clearance::{Capsule, ExactShape, Placement, SuperquadricSh
 use crate::avoidance::constraint::MarginMode;
 use crate::avoidance::obstacle::{Enclosed, Superquadric};
 use crate::error::{Error, Result};
-use crate::runs::suite::Figure;
+use crate::runs::figures::Figure;
 
 /// One shape of the study.
 #[derive(Debug, Clone, PartialEq)]

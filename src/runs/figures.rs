@@ -22,7 +22,15 @@ use crate::runs::plot::{
     ArmFrame, Polyline, Series, configurations_svg_axes, step_series_svg, time_series_svg,
 };
 use crate::runs::scenario::Scenario;
-use crate::runs::suite::Figure;
+
+/// An SVG figure and the file name it is meant for.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// File name, e.g. `configurations.svg`.
+    pub file: String,
+    /// The SVG document.
+    pub svg: String,
+}
 
 /// Number of outline points per obstacle.
 const OUTLINE_POINTS: usize = 181;

@@ -64,8 +64,8 @@ use crate::inverse::extended::Problem;
 use crate::inverse::objective::{JointLimits, MinDisplacement, Objective, Posture};
 use crate::inverse::solver::{JacobianPolicy, Rule, Settings, WarmStart};
 use crate::inverse::task::Task;
-use crate::kinematics::scalar::{Mat3, Vec3, rpy_matrix};
 use crate::model::chain::Chain;
+use crate::scalar::{Mat3, Vec3, rpy_matrix};
 
 /// A scenario document with its variants, before a variant is chosen.
 #[derive(Debug, Clone)]

@@ -4,6 +4,7 @@
 
 use crate::control::tracker::{Tracker, Trajectory};
 use crate::error::{Error, Result};
+use crate::runs::figures::Figure;
 use crate::runs::report::Summary;
 use crate::runs::scenario::{Scenario, ScenarioFile};
 
@@ -46,15 +47,6 @@ pub fn builtin(name: &str) -> Result<ScenarioFile> {
 /// Every built-in scenario, parsed.
 pub fn builtins() -> Result<Vec<ScenarioFile>> {
     BUILTIN.iter().map(|(n, t)| ScenarioFile::parse(t, n, Some(builtin_dir()))).collect()
-}
-
-/// An SVG figure and the file name it is meant for.
-#[derive(Debug, Clone)]
-pub struct Figure {
-    /// File name, e.g. `configurations.svg`.
-    pub file: String,
-    /// The SVG document.
-    pub svg: String,
 }
 
 /// What one run produced.

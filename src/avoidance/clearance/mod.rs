@@ -4,7 +4,7 @@
 //! question, in plain `f64`: how far is a robot link, modelled as a [`Capsule`], from an obstacle of
 //! known [`TrueShape`] placed by a [`Placement`]? The answer is used to *check* the avoidance
 //! constraints (which work on smooth pseudo-distances), never inside differentiated code: nothing here
-//! is generic over [`crate::kinematics::scalar::Scalar`].
+//! is generic over [`crate::scalar::Scalar`].
 //!
 //! # Frames and units
 //!
@@ -228,7 +228,7 @@ pub struct Placement {
 impl Placement {
     /// The identity placement (shape frame = base frame).
     pub fn identity() -> Self {
-        Placement { rotation: crate::kinematics::scalar::IDENTITY, translation: [0.0; 3] }
+        Placement { rotation: crate::scalar::IDENTITY, translation: [0.0; 3] }
     }
 
     /// A placement in the plane: translation `(x, y, 0)` \[m\] and rotation by `angle` \[rad\] about `z`.

@@ -17,55 +17,14 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
 use crate::error::{Error, Result};
-use crate::kinematics::scalar::{Mat3, Scalar, Vec3, c, rpy_matrix};
+use crate::scalar::{Vec3, rpy_matrix};
 
-/// The placement of an obstacle frame in the base frame: `x_base = rotation · x_obstacle + translation`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Pose {
-    /// Rotation, rows first: maps obstacle-frame coordinates to base coordinates (its columns are the
-    /// obstacle axes in the base frame).
-    pub rotation: Mat3<f64>,
-    /// Origin of the obstacle frame in the base frame [m].
-    pub translation: Vec3<f64>,
-}
-
-impl Default for Pose {
-    fn default() -> Self {
-        Pose::identity()
-    }
-}
+pub use crate::kinematics::pose::Pose;
 
 impl Pose {
-    /// The obstacle frame coincides with the base frame.
-    pub fn identity() -> Pose {
-        Pose { rotation: crate::kinematics::scalar::IDENTITY, translation: [0.0; 3] }
-    }
-
-    /// A planar pose: centre `(x, y, 0)` [m], rotated by `angle` [rad] about the base z axis.
-    pub fn planar(x: f64, y: f64, angle: f64) -> Pose {
-        let (s, co) = angle.sin_cos();
-        Pose { rotation: [[co, -s, 0.0], [s, co, 0.0], [0.0, 0.0, 1.0]], translation: [x, y, 0.0] }
-    }
-
     /// The pose of the parameters `xyz` [m], `rpy` [rad] (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`).
     pub fn from_params(p: &PoseParams) -> Pose {
         Pose { rotation: rpy_matrix(p.rpy), translation: p.xyz }
-    }
-
-    /// A base-frame point expressed in the obstacle frame: `x_local = Rᵀ (x − t)`. Generic over
-    /// [`Scalar`] so that robot points carry their derivatives.
-    #[inline]
-    pub fn to_local<T: Scalar>(&self, x: &Vec3<T>) -> Vec3<T> {
-        let d = [x[0] - c::<T>(self.translation[0]), x[1] - self.translation[1], x[2] - self.translation[2]];
-        let r = &self.rotation;
-        std::array::from_fn(|j| d[0] * r[0][j] + d[1] * r[1][j] + d[2] * r[2][j])
-    }
-
-    /// An obstacle-frame point expressed in the base frame: `x_base = R x + t`.
-    pub fn to_base(&self, x: &Vec3<f64>) -> Vec3<f64> {
-        let r = &self.rotation;
-        std::array::from_fn(|i| r[i][0] * x[0] + r[i][1] * x[1] + r[i][2] * x[2] + self.translation[i])
     }
 }
 

@@ -21,11 +21,11 @@
 //! coordinate each, so the sublevel set `S ≤ 0` is convex. The tapered forms are convex only when the
 //! taper is gentle enough; see [`Superquadric::is_convex`].
 //!
-//! [`Dual64`]: crate::kinematics::scalar::Dual64
-//! [`HyperDual64`]: crate::kinematics::scalar::HyperDual64
+//! [`Dual64`]: crate::scalar::Dual64
+//! [`HyperDual64`]: crate::scalar::HyperDual64
 
 use crate::error::{Error, Result};
-use crate::kinematics::scalar::{Mat3, Scalar, Vec3, c};
+use crate::scalar::{Mat3, Scalar, Vec3, c};
 
 /// The largest `n` accepted for an exponent `2n` (so the largest power is 128): beyond this, `(x/a)^{2n}`
 /// overflows `f64` for points a few semi-axes away, and the shape is a box to within rounding anyway.
@@ -756,8 +756,8 @@ impl Superquadric {
                 // Safeguarded Newton on φ(t) = S(x/t) (φ' by a dual number), inside the bracket
                 // (lo, hi] with φ(hi) ≤ 0; the result is a t with φ(t) ≤ 0 as evaluated.
                 let phi = |t: f64| -> (f64, f64) {
-                    let tt = crate::kinematics::scalar::Dual64::new(t, 1.0);
-                    let y = x.map(|v| crate::kinematics::scalar::Dual64::from(v) / tt);
+                    let tt = crate::scalar::Dual64::new(t, 1.0);
+                    let y = x.map(|v| crate::scalar::Dual64::from(v) / tt);
                     let s = self.surface(&y);
                     (s.re, s.eps)
                 };

@@ -6,7 +6,7 @@
 
 use super::quadratic::Quadratic;
 use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
-use crate::kinematics::scalar::Scalar;
+use crate::scalar::Scalar;
 
 /// `½ Σ μᵢ (qᵢ − qᵢ(k−1))²` [rad²].
 #[derive(Debug, Clone, PartialEq)]

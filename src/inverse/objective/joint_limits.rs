@@ -6,8 +6,8 @@
 
 use super::quadratic::Quadratic;
 use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
-use crate::kinematics::scalar::Scalar;
 use crate::model::chain::Chain;
+use crate::scalar::Scalar;
 
 /// `½ Σ wᵢ ((qᵢ − q̄ᵢ)/(q_maxᵢ − q_minᵢ))²`.
 #[derive(Debug, Clone, PartialEq)]

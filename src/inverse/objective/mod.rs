@@ -31,8 +31,8 @@ pub use posture::Posture;
 pub use crate::kinematics::chainrule::{Accumulator, FrameDerivatives};
 
 use crate::kinematics::forward::Frame;
-use crate::kinematics::scalar::{Dual64, HyperDual64, Scalar};
 use crate::model::chain::Chain;
+use crate::scalar::{Dual64, HyperDual64, Scalar};
 
 /// What a term sees when it is evaluated.
 #[derive(Debug, Clone, Copy)]
@@ -61,7 +61,7 @@ pub struct SampleInfo<'a> {
     pub q_prev: &'a [f64],
     /// Obstacle poses measured at run time, indexed as the controller's obstacles (empty: every
     /// obstacle follows its own motion at `t`); see [`crate::control::Controller::set_obstacle_pose`].
-    pub obstacles: &'a [crate::avoidance::obstacle::motion::Pose],
+    pub obstacles: &'a [crate::kinematics::pose::Pose],
 }
 
 /// A constraint's state at a solution, for reporting (see [`Term::check`]).

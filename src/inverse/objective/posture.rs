@@ -4,7 +4,7 @@
 
 use super::quadratic::Quadratic;
 use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
-use crate::kinematics::scalar::Scalar;
+use crate::scalar::Scalar;
 
 /// `½ Σ wᵢ (qᵢ − q_restᵢ)²` [rad²].
 #[derive(Debug, Clone, PartialEq)]

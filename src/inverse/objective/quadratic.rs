@@ -6,7 +6,7 @@
 //! `½ Σ wᵢ (qᵢ − cᵢ)²` written out would.
 
 use super::{Accumulator, TermContext};
-use crate::kinematics::scalar::{Scalar, c};
+use crate::scalar::{Scalar, c};
 
 /// The per-joint data of a quadratic term; `scale` empty means `sᵢ = 1`.
 #[derive(Debug, Clone, Copy)]
