@@ -44,6 +44,7 @@
 
 use std::sync::Arc;
 
+use crate::avoidance::arm::{Anchor, ArmCapsule};
 use crate::avoidance::clearance::TrueShape;
 use crate::avoidance::obstacle::Enclosed;
 use crate::avoidance::obstacle::motion::{Motion, Pose};
@@ -103,11 +104,13 @@ impl MarginMode {
 /// Which points of the arm are constrained.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ConstraintKind {
-    /// Chosen points `(link, λ)` (eq. 46).
+    /// Chosen points `(link, λ)` on the joint-origin segments (eq. 46).
     Points(Vec<(usize, f64)>),
-    /// The closest point of each listed link to a quadric (eqs. 39–45).
+    /// The closest point of each listed capsule's segment to a quadric (eqs. 39–45); with the
+    /// segment model capsule `k` is link `k`.
     ClosestPoint(Vec<usize>),
-    /// Euclidean distance from a circle's or sphere's centre to each listed link (eqs. 48–55).
+    /// Euclidean distance from a circle's or sphere's centre to each listed capsule's segment
+    /// (eqs. 48–55); with the segment model capsule `k` is link `k`.
     Euclidean(Vec<usize>),
 }
 
@@ -132,8 +135,10 @@ pub struct ObstacleConstraint {
     /// The index of this constraint's obstacle among the poses measured at run time
     /// ([`SampleInfo::obstacles`]), if any.
     obstacle: Option<usize>,
-    /// The number of links (`radii.len()`) the link indices were checked against.
+    /// The number of joints (links of the segment model) the point indices were checked against.
     dof: usize,
+    /// The arm's capsules ([`ArmCapsule`]) the closest-point and Euclidean constructions index.
+    capsules: Arc<[ArmCapsule]>,
 }
 
 impl ObstacleConstraint {
@@ -153,16 +158,46 @@ impl ObstacleConstraint {
         radii: &[f64],
         exact: Option<&TrueShape>,
     ) -> Result<Self> {
+        let capsules: Arc<[ArmCapsule]> = (0..radii.len())
+            .map(|k| ArmCapsule { anchor: Anchor::Segment(k), radius: radii[k], part: k + 1, body: k })
+            .collect();
+        Self::on_capsules(name, kind, shape, margin, mode, penalty, motion, capsules, radii.len(), exact)
+    }
+
+    /// As [`ObstacleConstraint::new`] on any capsules of the arm ([`crate::avoidance::arm`]): the
+    /// closest-point and Euclidean constructions index `capsules` (checked), the points construction
+    /// the `dof` joint-origin segments.
+    #[allow(clippy::too_many_arguments)]
+    pub fn on_capsules(
+        name: impl Into<String>,
+        kind: ConstraintKind,
+        shape: Superquadric,
+        margin: f64,
+        mode: MarginMode,
+        penalty: Penalty,
+        motion: Arc<dyn Motion>,
+        capsules: Arc<[ArmCapsule]>,
+        dof: usize,
+        exact: Option<&TrueShape>,
+    ) -> Result<Self> {
         let name = name.into();
+        let radii: Vec<f64> = capsules.iter().map(|c| c.radius).collect();
         shape.validate()?;
         penalty.validate()?;
         if !(margin >= 0.0 && margin.is_finite()) {
             return Err(Error::parameter(format!("{name}: margin"), margin, "a finite margin d_s >= 0 [m]"));
         }
-        let dof = radii.len();
         let check_link = |k: usize| -> Result<()> {
             if k >= dof {
                 Err(Error::parameter(format!("{name}: link"), k, format!("a link index in 0..{dof}")))
+            } else {
+                Ok(())
+            }
+        };
+        let ncap = capsules.len();
+        let check_capsule = |k: usize| -> Result<()> {
+            if k >= ncap {
+                Err(Error::parameter(format!("{name}: capsule"), k, format!("a capsule index in 0..{ncap}")))
             } else {
                 Ok(())
             }
@@ -200,7 +235,7 @@ impl ObstacleConstraint {
                 }
             }
             ConstraintKind::ClosestPoint(links) => {
-                links.iter().try_for_each(|&k| check_link(k))?;
+                links.iter().try_for_each(|&k| check_capsule(k))?;
                 quadric = Some(shape_used.quadric().ok_or_else(|| {
                     Error::parameter(
                         format!("{name}: shape"),
@@ -210,7 +245,7 @@ impl ObstacleConstraint {
                 })?);
             }
             ConstraintKind::Euclidean(links) => {
-                links.iter().try_for_each(|&k| check_link(k))?;
+                links.iter().try_for_each(|&k| check_capsule(k))?;
                 let r0 = match shape {
                     Superquadric::Circle { r } | Superquadric::Sphere { r } => r,
                     other => {
@@ -230,7 +265,12 @@ impl ObstacleConstraint {
             ConstraintKind::Points(p) => p.iter().map(|&(k, _)| k).collect(),
             ConstraintKind::ClosestPoint(l) | ConstraintKind::Euclidean(l) => l.clone(),
         };
-        let r_max = links.iter().map(|&k| radii[k]).fold(0.0, f64::max);
+        let r_max = match &kind {
+            // Points lie on the joint-origin segments: the radius of the segment model's link.
+            ConstraintKind::Points(_) if ncap == dof => links.iter().map(|&k| radii[k]).fold(0.0, f64::max),
+            ConstraintKind::Points(_) => 0.0,
+            _ => links.iter().map(|&k| radii[k]).fold(0.0, f64::max),
+        };
         // In the paper margin a circle or sphere keeps |X − c| ≥ √(r₀² + d_s²) (eq. 57): that is its
         // metric promise; elsewhere the promise is the margin the user asked for.
         let skeleton = match (mode, shape) {
@@ -259,6 +299,7 @@ impl ObstacleConstraint {
             dp2,
             obstacle: None,
             dof,
+            capsules,
         };
         s.set_time(0.0);
         Ok(s)
@@ -357,7 +398,8 @@ impl ObstacleConstraint {
             ConstraintKind::ClosestPoint(links) => {
                 if let Some(q) = &self.base_quadric {
                     for (i, &k) in links.iter().enumerate() {
-                        let (_, v) = q.closest_on_segment(&ctx.frames[k].p, &ctx.frames[k + 1].p);
+                        let (a, b) = self.capsules[k].ends(ctx.frames);
+                        let (_, v) = q.closest_on_segment(&a, &b);
                         f(i, c::<T>(self.shift) - v * self.s_scale);
                     }
                 }
@@ -365,7 +407,8 @@ impl ObstacleConstraint {
             ConstraintKind::Euclidean(links) => {
                 let n0 = self.pose.translation;
                 for (i, &k) in links.iter().enumerate() {
-                    let d2 = segment_distance2(&ctx.frames[k].p, &ctx.frames[k + 1].p, &n0);
+                    let (a, b) = self.capsules[k].ends(ctx.frames);
+                    let d2 = segment_distance2(&a, &b, &n0);
                     f(i, c::<T>(self.dp2[i]) - d2);
                 }
             }
@@ -454,7 +497,7 @@ impl Term for ObstacleConstraint {
 // carries them to `q`. `tests/fast_vs_ad.rs` and `tests/constraint_derivatives.rs` check both
 // against automatic differentiation and finite differences.
 
-use crate::kinematics::chainrule::{Accumulator, FrameDerivatives};
+use crate::kinematics::chainrule::{Accumulator, FrameDerivatives, PointRef};
 use crate::scalar::Mat3;
 use nalgebra::{Const, U1};
 use num_dual::{Dual2_64, Dual2SVec64, DualSVec64};
@@ -559,6 +602,34 @@ fn segment_lambda(a: &Vec3<f64>, b: &Vec3<f64>, n0: &Vec3<f64>) -> (f64, bool) {
     }
 }
 
+/// Composes the penalty `p(h)` (value and derivatives at `h` in `p`) with `∇h`, `∇²h` over two
+/// anchored points (`g`, `hh`, 6 coordinates) and adds it through
+/// [`Accumulator::add_anchored`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn compose_anchored(
+    acc: &mut Accumulator<'_>,
+    kin: &FrameDerivatives,
+    points: &[PointRef],
+    p: &Dual2_64,
+    g: &mut [f64],
+    hh: &mut [f64],
+    hessian: bool,
+    weight: f64,
+) {
+    let dim = 3 * points.len();
+    if hessian {
+        for a in 0..dim {
+            for b in 0..dim {
+                hh[a * dim + b] = p.v2 * g[a] * g[b] + p.v1 * hh[a * dim + b];
+            }
+        }
+    }
+    for v in g[..dim].iter_mut() {
+        *v *= p.v1;
+    }
+    acc.add_anchored(kin, points, &g[..dim], &hh[..dim * dim], weight);
+}
+
 /// Negates the first `dim` gradient entries and the `dim × dim` Hessian, scaled by `s`
 /// (`h = shift − s·f` ⇒ `∇h = −s∇f`, `∇²h = −s∇²f`).
 fn negate_scaled(s: f64, hessian: bool, g: &mut [f64; 6], hh: &mut [f64; 36]) {
@@ -637,7 +708,8 @@ impl ObstacleConstraint {
                 let Some(q) = &self.base_quadric else { return };
                 let hq: Mat3<f64> = std::array::from_fn(|i| std::array::from_fn(|j| q.q[i][j] + q.q[j][i]));
                 for &k in links {
-                    let (a, b) = (frames[k].p, frames[k + 1].p);
+                    let cap = &self.capsules[k];
+                    let (a, b) = cap.ends(frames);
                     let (lambda, s) = q.closest_on_segment(&a, &b);
                     let h = self.shift - s * self.s_scale;
                     let p = pen.apply(Dual2_64::new(h, 1.0, 0.0));
@@ -653,7 +725,19 @@ impl ObstacleConstraint {
                     let interior = lambda > 0.0 && lambda < 1.0;
                     segment_envelope(lambda, interior, &gq, &hq, &w, hessian, &mut g, &mut hh);
                     negate_scaled(self.s_scale, hessian, &mut g, &mut hh);
-                    compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh);
+                    match cap.anchor {
+                        Anchor::Segment(k) => compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh),
+                        _ => compose_anchored(
+                            acc,
+                            kin,
+                            &cap.point_refs(&a, &b),
+                            &p,
+                            &mut g,
+                            &mut hh,
+                            hessian,
+                            weight,
+                        ),
+                    }
                 }
             }
             ConstraintKind::Euclidean(links) => {
@@ -661,7 +745,8 @@ impl ObstacleConstraint {
                 // φ(P) = |P − n₀|²: gφ = 2(P − n₀), Hφ = 2I.
                 const TWO_I: Mat3<f64> = [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]];
                 for (i, &k) in links.iter().enumerate() {
-                    let (a, b) = (frames[k].p, frames[k + 1].p);
+                    let cap = &self.capsules[k];
+                    let (a, b) = cap.ends(frames);
                     let (lambda, interior) = segment_lambda(&a, &b, &n0);
                     let w = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
                     let dv: [f64; 3] = std::array::from_fn(|j| a[j] + lambda * w[j] - n0[j]);
@@ -674,7 +759,19 @@ impl ObstacleConstraint {
                     let gphi = dv.map(|v| 2.0 * v);
                     segment_envelope(lambda, interior, &gphi, &TWO_I, &w, hessian, &mut g, &mut hh);
                     negate_scaled(1.0, hessian, &mut g, &mut hh);
-                    compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh);
+                    match cap.anchor {
+                        Anchor::Segment(k) => compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh),
+                        _ => compose_anchored(
+                            acc,
+                            kin,
+                            &cap.point_refs(&a, &b),
+                            &p,
+                            &mut g,
+                            &mut hh,
+                            hessian,
+                            weight,
+                        ),
+                    }
                 }
             }
         }

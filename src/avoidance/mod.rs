@@ -2,6 +2,7 @@
 //! into objective terms, exact clearance, the scene that owns a run's obstacles, and the distances
 //! between pairs of link bodies.
 
+pub mod arm;
 pub mod clearance;
 pub mod constraint;
 pub mod monitor;

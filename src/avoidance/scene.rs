@@ -9,7 +9,8 @@ use std::sync::Arc;
 
 use serde::Deserialize;
 
-use crate::avoidance::clearance::{Capsule, ExactShape, Placement, TrueShape};
+use crate::avoidance::arm::{ArmCapsule, ArmGeometry};
+use crate::avoidance::clearance::{ExactShape, Placement, TrueShape};
 use crate::avoidance::constraint::{ConstraintKind, MarginMode, ObstacleConstraint};
 use crate::avoidance::monitor::{Monitor, Observation};
 use crate::avoidance::obstacle::motion::{Motion, MotionSpec, Pose, PoseParams, Static};
@@ -170,6 +171,7 @@ pub struct Scene {
     obstacles: Vec<SceneObstacle>,
     radii: Vec<f64>,
     avoid: bool,
+    geometry: Arc<ArmGeometry>,
 }
 
 impl Scene {
@@ -197,6 +199,27 @@ impl Scene {
         }
         let radii: Vec<f64> =
             (0..n).map(|k| chain.link_radius(k).or(default_radius).unwrap_or(0.0)).collect();
+        let geometry = ArmGeometry::segments(chain, &radii);
+        Self::build_on(specs, chain, geometry, avoid)
+    }
+
+    /// Builds the scene for `chain` with the arm's body model `geometry` (the segment model or the
+    /// collision bodies, [`crate::avoidance::arm`]): the closest-point and Euclidean constraints
+    /// apply to the capsules of the listed links (default: every capsule a joint moves).
+    pub fn build_on(
+        specs: &[ObstacleSpec],
+        chain: &Chain,
+        geometry: ArmGeometry,
+        avoid: bool,
+    ) -> Result<Self> {
+        let n = chain.dof();
+        let radii: Vec<f64> = (0..n)
+            .map(|k| {
+                let caps = geometry.link_capsules(&[k]).unwrap_or_default();
+                caps.iter().map(|&i| geometry.capsules()[i].radius).fold(0.0, f64::max)
+            })
+            .collect();
+        let capsules: Arc<[ArmCapsule]> = geometry.capsules().into();
         let mut obstacles = Vec::with_capacity(specs.len());
         for (i, s) in specs.iter().enumerate() {
             let name = s.name.clone().unwrap_or_else(|| format!("obstacle{}", i + 1));
@@ -226,7 +249,15 @@ impl Scene {
             }
             let mut constraints = vec![];
             for (j, c) in s.constraints.iter().enumerate() {
-                let all: Vec<usize> = (0..n).collect();
+                let all = geometry.moving_capsules();
+                let listed = |links: &Option<Vec<usize>>| -> Result<Vec<usize>> {
+                    match links {
+                        None => Ok(all.clone()),
+                        Some(l) => geometry
+                            .link_capsules(l)
+                            .map_err(|e| e.within(format!("obstacles[{i}].constraints[{j}].links"))),
+                    }
+                };
                 let kind = match c.kind {
                     ConstraintKindSpec::Points => {
                         ConstraintKind::Points(c.points.clone().ok_or_else(|| {
@@ -237,12 +268,8 @@ impl Scene {
                             )
                         })?)
                     }
-                    ConstraintKindSpec::ClosestPoint => {
-                        ConstraintKind::ClosestPoint(c.links.clone().unwrap_or(all))
-                    }
-                    ConstraintKindSpec::Euclidean => {
-                        ConstraintKind::Euclidean(c.links.clone().unwrap_or(all))
-                    }
+                    ConstraintKindSpec::ClosestPoint => ConstraintKind::ClosestPoint(listed(&c.links)?),
+                    ConstraintKindSpec::Euclidean => ConstraintKind::Euclidean(listed(&c.links)?),
                 };
                 if !c.weight.is_finite() {
                     return Err(Error::parameter(
@@ -251,7 +278,7 @@ impl Scene {
                         "a finite weight",
                     ));
                 }
-                let term = ObstacleConstraint::new(
+                let term = ObstacleConstraint::on_capsules(
                     format!("{name}:{}", j + 1),
                     kind,
                     s.shape,
@@ -259,7 +286,8 @@ impl Scene {
                     c.margin_mode,
                     c.penalty,
                     motion.clone(),
-                    &radii,
+                    capsules.clone(),
+                    n,
                     exact.as_ref(),
                 )
                 .map_err(|e| e.within(at(&format!("constraints[{j}]"))))?
@@ -268,7 +296,7 @@ impl Scene {
             }
             obstacles.push(SceneObstacle { name, shape: s.shape, exact, motion, truth, constraints });
         }
-        Ok(Scene { obstacles, radii, avoid })
+        Ok(Scene { obstacles, radii, avoid, geometry: Arc::new(geometry) })
     }
 
     /// The obstacles.
@@ -276,9 +304,14 @@ impl Scene {
         &self.obstacles
     }
 
-    /// Link capsule radii [m].
+    /// Link capsule radii [m] (with collision bodies: the largest capsule radius of each link).
     pub fn radii(&self) -> &[f64] {
         &self.radii
+    }
+
+    /// The arm's body model the constraints and the clearance use.
+    pub fn geometry(&self) -> &Arc<ArmGeometry> {
+        &self.geometry
     }
 
     /// Whether the constraints are active.
@@ -315,7 +348,7 @@ impl Scene {
         if obstacles.is_empty() {
             return Ok(None);
         }
-        Ok(Some(ClearanceMonitor { obstacles, radii: self.radii.clone(), chain: chain.clone() }))
+        Ok(Some(ClearanceMonitor { obstacles, geometry: self.geometry.clone(), chain: chain.clone() }))
     }
 }
 
@@ -344,12 +377,13 @@ fn default_exact(shape: &Superquadric) -> Option<TrueShape> {
 #[derive(Debug)]
 pub struct ClearanceMonitor {
     obstacles: Vec<Monitored>,
-    radii: Vec<f64>,
+    geometry: Arc<ArmGeometry>,
     chain: Chain,
 }
 
 impl ClearanceMonitor {
-    /// The clearance [m] at time `t` of the arm with `frames` to obstacle `o`, and the closest link.
+    /// The clearance [m] at time `t` of the arm with `frames` to obstacle `o`, and the closest body
+    /// ([`ArmGeometry::bodies`]; with the segment model body `k` is link `k`).
     fn obstacle_clearance(
         &self,
         o: &Monitored,
@@ -360,9 +394,8 @@ impl ClearanceMonitor {
         let pose = poses.get(o.index).copied().unwrap_or_else(|| o.motion.pose(t));
         let placement = Placement { rotation: pose.rotation, translation: pose.translation };
         let mut best = (f64::INFINITY, 0);
-        for k in 0..self.radii.len() {
-            let cap = Capsule { a: frames[k].p, b: frames[k + 1].p, radius: self.radii[k] };
-            let d = o.shape.signed_distance(&placement, &cap);
+        for k in 0..self.geometry.bodies().len() {
+            let d = o.shape.placed_signed_distance(&placement, &self.geometry.placed(k, frames));
             if d < best.0 {
                 best = (d, k);
             }

@@ -197,6 +197,47 @@ impl FrameDerivatives {
         [a[0] + l * (b[0] - a[0]), a[1] + l * (b[1] - a[1]), a[2] + l * (b[2] - a[2])]
     }
 
+    /// `J_x,j` of the point `x` (base frame, [m]) rigidly attached to frame `f`: `w_j × (x − o_j)`
+    /// (revolute `j`) or `w_j` (prismatic `j`) for `j ≤ f`, zero for `j > f`.
+    #[inline]
+    pub fn attached_dp(&self, f: usize, x: &Vec3<f64>, j: usize) -> Vec3<f64> {
+        if j > f {
+            return [0.0; 3];
+        }
+        let w = self.axes[j];
+        if !self.revolute[j] {
+            return w;
+        }
+        let o = self.frames[j].p;
+        cross(&w, &[x[0] - o[0], x[1] - o[1], x[2] - o[2]])
+    }
+
+    /// `J_x,j` of an anchored point (see [`PointRef`]).
+    #[inline]
+    pub fn point_ref_dp(&self, p: &PointRef, j: usize) -> Vec3<f64> {
+        match *p {
+            PointRef::Origin(f) => {
+                if j < self.support(f, 0.0) {
+                    self.dp(f, j)
+                } else {
+                    [0.0; 3]
+                }
+            }
+            PointRef::Attached { frame, x } => self.attached_dp(frame, &x, j),
+            PointRef::Fixed => [0.0; 3],
+        }
+    }
+
+    /// The number of leading joints that move an anchored point.
+    #[inline]
+    fn point_ref_support(&self, p: &PointRef) -> usize {
+        match *p {
+            PointRef::Origin(f) => self.support(f, 0.0),
+            PointRef::Attached { frame, .. } => (frame + 1).min(self.n),
+            PointRef::Fixed => 0,
+        }
+    }
+
     /// Frame `f` on first-order duals along joint `j`.
     pub fn dual_frame(&self, f: usize, j: usize) -> Frame<Dual64> {
         let fr = &self.frames[f];
@@ -234,6 +275,23 @@ fn skew_mul(w: &Vec3<f64>, m: &Mat3<f64>) -> Mat3<f64> {
         }
     }
     out
+}
+
+/// A point of the arm and how it moves with `q`, for [`Accumulator::add_anchored`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PointRef {
+    /// The origin `p_f` of frame `f` (`J = ∂p_f/∂q`).
+    Origin(usize),
+    /// The point `x` (base frame, [m], at the current `q`) rigidly attached to frame `f`
+    /// (`J_j = w_j × (x − o_j)`, `j ≤ f`).
+    Attached {
+        /// The frame it moves with.
+        frame: usize,
+        /// Its position now.
+        x: Vec3<f64>,
+    },
+    /// A point that no joint moves (on the base).
+    Fixed,
 }
 
 /// Largest number of link points a single [`Accumulator::add_points`] call takes.
@@ -445,6 +503,65 @@ impl Accumulator<'_> {
         for j in 0..lim {
             let col = &a[dim * j..dim * (j + 1)];
             // h · A_j
+            for r in 0..dim {
+                let row = &h[r * dim..(r + 1) * dim];
+                hc[r] = row.iter().zip(col).map(|(x, y)| x * y).sum();
+            }
+            for i in 0..=j {
+                let coli = &a[dim * i..dim * (i + 1)];
+                let mut s: f64 = coli.iter().zip(&hc[..dim]).map(|(x, y)| x * y).sum();
+                if kin.revolute[i] {
+                    let w = kin.axes[i];
+                    for p in 0..np {
+                        let gp = [g[3 * p], g[3 * p + 1], g[3 * p + 2]];
+                        let c = cross(&gp, &w);
+                        s += c[0] * col[3 * p] + c[1] * col[3 * p + 1] + c[2] * col[3 * p + 2];
+                    }
+                }
+                self.hess[i + n * j] += weight * s;
+            }
+        }
+    }
+
+    /// The chain rule through anchored points ([`PointRef`]), added directly (not gathered):
+    /// `X` stacks `P = points.len() ≤ MAX_POINTS` points (`N = 3P` coordinates), `g = ∂φ/∂X`,
+    /// `h = ∂²φ/∂X²` (row-major `N × N`, read only when the Hessian is wanted); adds `weight · J_Xᵀ g`
+    /// and `weight · (J_Xᵀ h J_X + Σ_x (g_x × w_i) · J_x,j)` (`i ≤ j`, revolute `i`), the curvature
+    /// `∂²x/∂q_i∂q_j = w_i × J_x,j` holding for frame origins and attached points alike.
+    pub fn add_anchored(
+        &mut self,
+        kin: &FrameDerivatives,
+        points: &[PointRef],
+        g: &[f64],
+        h: &[f64],
+        weight: f64,
+    ) {
+        let n = kin.n;
+        let np = points.len().min(MAX_POINTS);
+        let dim = 3 * np;
+        let lim = points[..np].iter().map(|p| kin.point_ref_support(p)).max().unwrap_or(0);
+        if lim == 0 {
+            return;
+        }
+        // A = J_X, dim × lim, column-major at [r + dim·j].
+        let a = &mut self.scratch[..dim * lim];
+        for (p, pt) in points[..np].iter().enumerate() {
+            for j in 0..lim {
+                let d = kin.point_ref_dp(pt, j);
+                a[3 * p + dim * j..3 * p + dim * j + 3].copy_from_slice(&d);
+            }
+        }
+        for j in 0..lim {
+            let col = &a[dim * j..dim * (j + 1)];
+            let s: f64 = col.iter().zip(g).map(|(x, y)| x * y).sum();
+            self.grad[j] += weight * s;
+        }
+        if self.hess.is_empty() {
+            return;
+        }
+        let mut hc = [0.0; 3 * MAX_POINTS];
+        for j in 0..lim {
+            let col = &a[dim * j..dim * (j + 1)];
             for r in 0..dim {
                 let row = &h[r * dim..(r + 1) * dim];
                 hc[r] = row.iter().zip(col).map(|(x, y)| x * y).sum();

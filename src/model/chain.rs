@@ -303,6 +303,12 @@ impl Chain {
         &self.links[first..=last]
     }
 
+    /// The links before the first actuated joint (the base; every link when nothing is actuated).
+    pub fn base_links(&self) -> &[Link] {
+        let last = self.segments.first().map_or(self.joints.len(), |s| s.joint);
+        &self.links[..=last.min(self.links.len().saturating_sub(1))]
+    }
+
     /// Checks that `q` has one finite entry per degree of freedom.
     pub fn check_q(&self, q: &[f64]) -> Result<()> {
         if q.len() != self.dof() {

@@ -55,6 +55,9 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::query::details::distance_support_map_support_map;
 use parry3d_f64::shape::{Ball, Cone, Cuboid, Cylinder, Segment, SupportMap};
 
+pub mod bodies;
+
+use crate::avoidance::arm::Placed;
 use crate::avoidance::obstacle::superquadric::Superquadric;
 use crate::error::check_finite;
 use crate::{Error, Result};
@@ -439,6 +442,43 @@ impl ExactShape {
             _ => self.segment_signed_distance(a, b),
         };
         d - capsule.radius
+    }
+
+    /// Signed distance \[m\] between a placed arm body ([`Placed`]) and this shape placed by
+    /// `placement` (accuracy per pair in [`bodies`]).
+    pub fn placed_signed_distance(&self, placement: &Placement, body: &Placed<'_>) -> f64 {
+        let (shape, pose) = match body {
+            Placed::Capsule { a, b, radius } => {
+                return self.signed_distance(placement, &Capsule { a: *a, b: *b, radius: *radius });
+            }
+            Placed::Shape { shape, pose } => (shape, pose),
+        };
+        if let Inner::Ball(ball) = &self.inner {
+            return bodies::ball_placed_signed_distance(&placement.translation, ball.radius, body);
+        }
+        // The body in parry-local obstacle coordinates: x ↦ M·Pᵀ·(R x + t − t_obs).
+        let local = |v: [f64; 3]| {
+            let r = &placement.rotation;
+            let l = [
+                r[0][0] * v[0] + r[1][0] * v[1] + r[2][0] * v[2],
+                r[0][1] * v[0] + r[1][1] * v[1] + r[2][1] * v[2],
+                r[0][2] * v[0] + r[1][2] * v[1] + r[2][2] * v[2],
+            ];
+            self.to_parry(l)
+        };
+        let cols: [[f64; 3]; 3] =
+            std::array::from_fn(|j| local([pose.rot[0][j], pose.rot[1][j], pose.rot[2][j]]));
+        let rot = std::array::from_fn(|i| std::array::from_fn(|j| cols[j][i]));
+        let trans = local(sub(pose.trans, placement.translation));
+        let support = bodies::BodySupport { shape, rot, trans };
+        match &self.inner {
+            Inner::Ball(s) => bodies::convex_signed_distance(&support, s),
+            Inner::Cuboid(s) => bodies::convex_signed_distance(&support, s),
+            Inner::Cylinder(s) => bodies::convex_signed_distance(&support, s),
+            Inner::Cone(s) => bodies::convex_signed_distance(&support, s),
+            Inner::Polyhedron(s) => bodies::convex_signed_distance(&support, s),
+            Inner::Superquadric(s) => bodies::convex_signed_distance(&support, s.as_ref()),
+        }
     }
 
     /// Shape-local coordinates (ours) → parry-local coordinates. Parry's cylinder and cone axes are
