@@ -10,3 +10,4 @@ pub mod obstacle;
 pub mod pair_distance;
 pub mod penalty;
 pub mod scene;
+pub mod self_collision;

@@ -21,4 +21,46 @@ pub struct Observation {
     /// Largest shortfall [m] of the exact clearance below the margin the constraints claim to keep, over
     /// the constraints that are satisfied (`h ≤ 0`); positive means the pseudo-distance over-promised.
     pub promise_gap: Option<f64>,
+    /// Exact self-clearance [m]: the smallest signed distance between the checked pairs of the arm's
+    /// own bodies ([`crate::avoidance::self_collision`]).
+    pub self_clearance: Option<f64>,
+    /// The body pair (indices into [`crate::avoidance::arm::ArmGeometry::bodies`]) at the
+    /// self-clearance.
+    pub self_pair: Option<(usize, usize)>,
+}
+
+impl Observation {
+    /// Both observations together: the smaller clearances (with their pair), the larger gap.
+    pub fn merge(self, o: Observation) -> Observation {
+        let min = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(x), Some(y)) => Some(x.min(y)),
+            (x, None) => x,
+            (None, y) => y,
+        };
+        let (self_clearance, self_pair) = match (self.self_clearance, o.self_clearance) {
+            (Some(x), Some(y)) if y < x => (Some(y), o.self_pair),
+            (Some(x), _) => (Some(x), self.self_pair),
+            (None, _) => (o.self_clearance, o.self_pair),
+        };
+        Observation {
+            clearance: min(self.clearance, o.clearance),
+            promise_gap: match (self.promise_gap, o.promise_gap) {
+                (Some(x), Some(y)) => Some(x.max(y)),
+                (x, None) => x,
+                (None, y) => y,
+            },
+            self_clearance,
+            self_pair,
+        }
+    }
+}
+
+/// Several monitors observed together ([`Observation::merge`]).
+#[derive(Debug)]
+pub struct Monitors(pub Vec<Box<dyn Monitor>>);
+
+impl Monitor for Monitors {
+    fn observe(&mut self, t: f64, q: &[f64], frames: &[Frame<f64>], poses: &[Pose]) -> Observation {
+        self.0.iter_mut().fold(Observation::default(), |acc, m| acc.merge(m.observe(t, q, frames, poses)))
+    }
 }

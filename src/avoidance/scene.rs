@@ -433,6 +433,6 @@ impl Monitor for ClearanceMonitor {
                 }
             }
         }
-        Observation { clearance, promise_gap: gap }
+        Observation { clearance, promise_gap: gap, ..Observation::default() }
     }
 }

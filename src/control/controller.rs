@@ -80,6 +80,8 @@ pub struct Faults {
     pub obstacle_stale: bool,
     /// The monitored exact clearance is negative.
     pub collision: bool,
+    /// The monitored exact self-clearance is negative.
+    pub self_collision: bool,
 }
 
 impl Faults {
@@ -90,6 +92,7 @@ impl Faults {
             (self.target_refused, "target_refused"),
             (self.obstacle_stale, "obstacle_stale"),
             (self.collision, "collision"),
+            (self.self_collision, "self_collision"),
         ] {
             if on {
                 parts.push(name);
@@ -644,6 +647,7 @@ impl Controller {
             None => Observation::default(),
         };
         faults.collision = observation.clearance.is_some_and(|c| c < 0.0);
+        faults.self_collision = observation.self_clearance.is_some_and(|c| c < 0.0);
         // Inside an obstacle's margin the barrier's optimality rows cannot vanish: name that cause
         // rather than the solver's symptom (stalled, iteration limit).
         if check.violated > 0

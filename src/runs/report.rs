@@ -47,6 +47,11 @@ pub struct Summary {
     pub clearance_initial: Option<f64>,
     /// Largest shortfall of the exact clearance below what the constraints promised [m].
     pub promise_gap_max: Option<f64>,
+    /// Smallest exact self-clearance over all samples [m] (negative: the arm hits itself); null
+    /// when self-collision is not monitored.
+    pub self_clearance_min: Option<f64>,
+    /// The two links closest at the smallest self-clearance (`link_a – link_b`).
+    pub self_clearance_pair: Option<String>,
     /// Samples at which some constraint was violated (`h ≥ 0` for barriers).
     pub violated_samples: usize,
     /// Newton iterations that fell back to the inversion-free step.
@@ -187,6 +192,8 @@ impl Summary {
                 &mut traj.samples.iter().filter_map(|s| s.observation.promise_gap.map(|g| -g)),
             )
             .map(|g| -g),
+            self_clearance_min: fold_min(&mut traj.samples.iter().filter_map(|s| s.observation.self_clearance)),
+            self_clearance_pair: None,
             violated_samples: solved.iter().filter(|s| s.violated > 0).count(),
             fallbacks: reports.iter().map(|r| r.fallbacks).sum(),
             ee_error_initial: traj.samples.first().map_or(0.0, |s| s.error.position),
@@ -208,13 +215,14 @@ impl Summary {
 }
 
 /// Writes `trajectory.csv`: header
-/// `k,t,q1..qn,qd1..qdn,xd…,x…,iterations,initial_residual,residual,status,limited,faults,clearance`.
+/// `k,t,q1..qn,qd1..qdn,xd…,x…,iterations,initial_residual,residual,status,limited,faults,clearance,self_clearance`.
 /// `qd` are the joint velocities `(q_k − q_{k−1})/dt`; the coordinate columns are `xd_x,xd_y[,xd_z]`
 /// and `x_x,…` for positions, followed for pose tasks by the rotation vector `xd_rx,xd_ry,xd_rz`
 /// (`x_rx…`) [rad], made continuous along the run (see [`crate::inverse::task::continuous_rotation_vector`]);
 /// `initial_residual`: `‖ε‖₂` at the warm start; `limited`: the limits that acted, joined by `+`
 /// (`position`, `velocity`, `acceleration`, `scaled`; empty when none); `faults`: input faults
-/// (`target_refused`, `obstacle_stale`, `collision`). Sample 0 has status `start`, iterations 0 and
+/// (`target_refused`, `obstacle_stale`, `collision`, `self_collision`); `clearance` and
+/// `self_clearance` [m] the exact clearances to the obstacles and between the arm's own bodies. Sample 0 has status `start`, iterations 0 and
 /// empty residuals; missing clearances are empty.
 pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()> {
     let (n, m) = (traj.n, traj.m);
@@ -226,7 +234,7 @@ pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()>
     header.extend(coords.iter().map(|c| format!("xd_{c}")));
     header.extend(coords.iter().map(|c| format!("x_{c}")));
     header.extend(
-        ["iterations", "initial_residual", "residual", "status", "limited", "faults", "clearance"]
+        ["iterations", "initial_residual", "residual", "status", "limited", "faults", "clearance", "self_clearance"]
             .map(String::from),
     );
     writeln!(out, "{}", header.join(","))?;
@@ -252,6 +260,10 @@ pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()>
         }
         write!(out, ",{},{}", s.limited.label(), s.faults.label())?;
         match s.observation.clearance {
+            Some(c) => write!(out, ",{c}")?,
+            None => write!(out, ",")?,
+        }
+        match s.observation.self_clearance {
             Some(c) => writeln!(out, ",{c}")?,
             None => writeln!(out, ",")?,
         }

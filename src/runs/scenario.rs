@@ -225,6 +225,8 @@ pub struct Spec {
     /// Joint limits (default: the URDF's position and velocity limits, enforced).
     #[serde(default)]
     pub limits: crate::control::LimitSettings,
+    /// Self-collision avoidance between the arm's own bodies (absent: not checked).
+    pub self_collision: Option<crate::avoidance::self_collision::SelfCollisionSpec>,
     /// Figure options.
     #[serde(default)]
     pub figures: FigureSpec,
@@ -250,6 +252,16 @@ pub struct RobotSpec {
     /// Joints locked at a value [rad or m].
     #[serde(default)]
     pub locked: BTreeMap<String, f64>,
+    /// The arm's body model for avoidance and clearance: `collision` (the URDF `<collision>` bodies)
+    /// or `segments` (capsules between joint origins). Default: `segments` for the planar built-ins
+    /// (the paper's model), `collision` when the URDF has `<collision>` elements.
+    pub geometry: Option<crate::avoidance::arm::Geometry>,
+    /// Package roots for `package://NAME/…` mesh URIs (relative to the scenario file), searched in
+    /// order.
+    #[serde(default)]
+    pub package_path: Vec<PathBuf>,
+    /// An SRDF whose `disable_collisions` pairs self-collision skips (relative to the scenario file).
+    pub srdf: Option<PathBuf>,
 }
 
 /// The task.
@@ -458,6 +470,8 @@ pub struct Built {
     pub scene: crate::avoidance::scene::Scene,
     /// Joint limits.
     pub limits: crate::control::LimitSettings,
+    /// The self-clearance monitor, when `[self_collision]` is given.
+    pub self_monitor: Option<crate::avoidance::self_collision::SelfClearanceMonitor>,
 }
 
 impl Scenario {
@@ -502,6 +516,62 @@ impl Scenario {
             }
         };
         Ok(chain)
+    }
+
+    /// A path of the scenario's robot section resolved against the scenario file's folder.
+    fn resolve_path(&self, file: &FsPath) -> PathBuf {
+        match &self.dir {
+            Some(d) if file.is_relative() => d.join(file),
+            _ => file.to_path_buf(),
+        }
+    }
+
+    /// The robot's URDF text, a label for messages and the folder relative mesh paths start from
+    /// (`None` for the planar built-ins).
+    fn urdf_text(&self) -> Result<Option<(String, String, Option<PathBuf>)>> {
+        let r = &self.spec.robot;
+        match (&r.builtin, &r.urdf) {
+            (Some(name), None) if name == "arm7" => {
+                Ok(Some((crate::model::robots::ARM7_URDF.to_string(), "arm7.urdf".into(), None)))
+            }
+            (None, Some(file)) => {
+                let path = self.resolve_path(file);
+                let text = std::fs::read_to_string(&path).map_err(|error| Error::Io { path: path.clone(), error })?;
+                let label = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into());
+                Ok(Some((text, label, path.parent().map(FsPath::to_path_buf))))
+            }
+            _ => Ok(None),
+        }
+    }
+
+    /// The arm's body model ([`crate::avoidance::arm`]): `None` for the segment model (built by the
+    /// scene from the link radii), else the collision bodies.
+    pub fn geometry(&self, chain: &Chain) -> Result<Option<crate::avoidance::arm::ArmGeometry>> {
+        use crate::avoidance::arm::{ArmGeometry, Geometry};
+        let r = &self.spec.robot;
+        let text = self.urdf_text()?;
+        let has_collision = text.as_ref().is_some_and(|(t, _, _)| t.contains("<collision"));
+        let kind = r.geometry.unwrap_or(if has_collision { Geometry::Collision } else { Geometry::Segments });
+        if kind == Geometry::Segments {
+            return Ok(None);
+        }
+        let Some((text, label, dir)) = text else {
+            return Err(self.err("robot.geometry = \"collision\" needs a URDF robot (urdf = …, or builtin = \"arm7\"); the planar built-ins have segments only"));
+        };
+        let roots: Vec<PathBuf> = r.package_path.iter().map(|p| self.resolve_path(p)).collect();
+        let parts = crate::model::bodies::load_bodies(&text, &label, chain, &roots, dir.as_deref())?;
+        Ok(Some(ArmGeometry::collision(chain, &parts).map_err(|e| e.within(format!("robot ({label})")))?))
+    }
+
+    /// The URDF's link names (every link, on the chain or not), for checking an SRDF.
+    fn urdf_links(&self) -> Result<Vec<String>> {
+        let Some((text, label, _)) = self.urdf_text()? else { return Ok(vec![]) };
+        let robot = urdf_rs::read_from_string(&text).map_err(|e| Error::Urdf {
+            file: label,
+            element: "document".into(),
+            message: format!("not a readable URDF <robot> document: {e}"),
+        })?;
+        Ok(robot.links.iter().map(|l| l.name.clone()).collect())
     }
 
     /// Builds the problem, settings, path and scene.
@@ -638,10 +708,36 @@ impl Scenario {
                 m.resolve_files(dir);
             }
         }
-        let scene = crate::avoidance::scene::Scene::build(&obstacles, &chain, s.robot.link_radius, s.avoid)
-            .map_err(|e| self.err(e.to_string()))?;
+        let scene = match self.geometry(&chain)? {
+            Some(g) => crate::avoidance::scene::Scene::build_on(&obstacles, &chain, g, s.avoid),
+            None => crate::avoidance::scene::Scene::build(&obstacles, &chain, s.robot.link_radius, s.avoid),
+        }
+        .map_err(|e| self.err(e.to_string()))?;
         for term in scene.constraint_terms() {
             objective.push(term.0, term.1)?;
+        }
+        let mut self_monitor = None;
+        if let Some(sc) = &s.self_collision {
+            use crate::avoidance::self_collision::{PairFilter, SelfClearanceMonitor, SelfCollision};
+            let srdf = match &s.robot.srdf {
+                Some(file) => {
+                    let srdf = crate::model::srdf::load_srdf(self.resolve_path(file))?;
+                    let links = self.urdf_links()?;
+                    srdf.check_links(&links.iter().map(String::as_str).collect::<Vec<_>>())?;
+                    Some(srdf)
+                }
+                None => None,
+            };
+            if !sc.weight.is_finite() {
+                return Err(self.err(format!("self_collision.weight = {}: expected a finite weight", sc.weight)));
+            }
+            let filter = PairFilter::new(srdf.as_ref(), &sc.disabled);
+            if sc.avoid {
+                let term = SelfCollision::new(scene.geometry(), &filter, sc.margin, sc.penalty)
+                    .map_err(|e| self.err(e.to_string()))?;
+                objective.push(sc.weight, Box::new(term))?;
+            }
+            self_monitor = Some(SelfClearanceMonitor::new(scene.geometry().clone(), &filter));
         }
         let settings = Settings {
             rule: s.solver.rule,
@@ -668,6 +764,7 @@ impl Scenario {
             rotation: s.task.rpy.map(rpy_matrix),
             scene,
             limits: s.limits.clone(),
+            self_monitor,
         })
     }
 }

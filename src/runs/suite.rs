@@ -64,18 +64,35 @@ pub struct RunOutput {
 /// draws its figures.
 pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     let built = scenario.build()?;
-    let monitor = built.scene.monitor(&built.problem.chain)?;
+    let mut monitors: Vec<Box<dyn crate::avoidance::monitor::Monitor>> = vec![];
+    if let Some(m) = built.scene.monitor(&built.problem.chain)? {
+        monitors.push(Box::new(m));
+    }
+    let names = built.self_monitor.clone();
+    if let Some(m) = built.self_monitor {
+        monitors.push(Box::new(m));
+    }
     let mut tracker =
         Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?
             .with_limits(&built.limits)?;
-    if let Some(m) = monitor {
-        tracker = tracker.with_monitor(Box::new(m));
+    match monitors.len() {
+        0 => {}
+        1 => tracker = tracker.with_monitor(monitors.pop().expect("one monitor")),
+        _ => tracker = tracker.with_monitor(Box::new(crate::avoidance::monitor::Monitors(monitors))),
     }
     let chain = tracker.problem().chain.clone();
     let task = tracker.problem().task;
     let trajectory = tracker.run();
     let variant = scenario.variant.clone().unwrap_or_else(|| "base".into());
-    let summary = Summary::new(&scenario.name, &variant, &trajectory);
+    let mut summary = Summary::new(&scenario.name, &variant, &trajectory);
+    if let Some(m) = &names {
+        summary.self_clearance_pair = trajectory
+            .samples
+            .iter()
+            .filter_map(|s| Some((s.observation.self_clearance?, s.observation.self_pair?)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, pair)| m.pair_name(pair));
+    }
     let figures = crate::runs::figures::draw(scenario, &chain, task, &built.scene, &built.path, &trajectory)?;
     Ok(RunOutput { summary, trajectory, figures })
 }

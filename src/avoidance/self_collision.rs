@@ -1,0 +1,306 @@
+//! Self-collision avoidance: constraints between pairs of the arm's capsules, and the exact
+//! self-clearance monitor on the true bodies.
+//!
+//! # Pairs
+//!
+//! Every pair of capsules ([`crate::avoidance::arm`]) on two different parts that are not adjacent
+//! (parts `p` and `p + 1` share a joint; part 0 is the base) is checked, except pairs whose links are
+//! disabled: by an SRDF (`disable_collisions`, [`crate::model::srdf`]) or by the user's list of link
+//! pairs. With the segment model a part's capsule stands for all the links of the part.
+//!
+//! # Constraint
+//!
+//! For capsules `i`, `j` with segments `sᵢ`, `sⱼ`, radii `rᵢ`, `rⱼ` and margin `d_s` [m], as the
+//! Euclidean obstacle construction (eq. 48):
+//!
+//! `h = (rᵢ + rⱼ + d_s)² − d²(sᵢ, sⱼ)` [m²],
+//!
+//! `d` the distance between the segments ([`crate::avoidance::pair_distance`]), so `h ≤ 0` exactly when
+//! the capsules are at least `d_s` apart. Each `h` goes through the penalty function; derivatives
+//! over the 12 end coordinates come from second-order vector duals (exact, see the pair-distance
+//! module for the branches), carried to `q` by the chain rule through anchored points.
+
+use std::sync::Arc;
+
+use nalgebra::{Const, U1};
+use num_dual::{Dual2_64, Dual2SVec64, DualSVec64};
+use serde::Deserialize;
+
+use crate::avoidance::arm::{ArmCapsule, ArmGeometry, Placed};
+use crate::avoidance::clearance::bodies::placed_signed_distance;
+use crate::avoidance::constraint::compose_anchored;
+use crate::avoidance::monitor::{Monitor, Observation};
+use crate::avoidance::pair_distance::segment_segment_distance2;
+use crate::avoidance::penalty::Penalty;
+use crate::error::{Error, Result};
+use crate::inverse::objective::{ConstraintCheck, Term, TermContext};
+use crate::kinematics::chainrule::{Accumulator, FrameDerivatives};
+use crate::kinematics::forward::Frame;
+use crate::kinematics::pose::Pose;
+use crate::model::srdf::Srdf;
+use crate::scalar::{Scalar, c};
+
+/// The `[self_collision]` table of a scenario.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SelfCollisionSpec {
+    /// Whether the constraints act (default `true`); `false` only measures the self-clearance.
+    #[serde(default = "default_true")]
+    pub avoid: bool,
+    /// Penalty weight α (default 1).
+    #[serde(default = "default_weight")]
+    pub weight: f64,
+    /// The penalty function (default `limited_internal` with `h0 = −0.01` m²).
+    #[serde(default = "default_penalty")]
+    pub penalty: Penalty,
+    /// Security margin d_s [m] between the capsules (default 0.01).
+    #[serde(default = "default_margin")]
+    pub margin: f64,
+    /// Link pairs never checked, besides adjacent links and the SRDF's.
+    #[serde(default)]
+    pub disabled: Vec<[String; 2]>,
+}
+
+fn default_true() -> bool {
+    true
+}
+fn default_weight() -> f64 {
+    1.0
+}
+fn default_penalty() -> Penalty {
+    Penalty::LimitedInternal { h0: -0.01 }
+}
+fn default_margin() -> f64 {
+    0.01
+}
+
+impl Default for SelfCollisionSpec {
+    fn default() -> Self {
+        SelfCollisionSpec {
+            avoid: true,
+            weight: default_weight(),
+            penalty: default_penalty(),
+            margin: default_margin(),
+            disabled: vec![],
+        }
+    }
+}
+
+/// Which pairs are checked: the exclusions of the [module documentation](self).
+#[derive(Debug, Clone, Default)]
+pub struct PairFilter {
+    /// Disabled link pairs (SRDF and user), order-insensitive.
+    pub disabled: Vec<(String, String)>,
+}
+
+impl PairFilter {
+    /// The exclusions of an SRDF plus the user's pairs.
+    pub fn new(srdf: Option<&Srdf>, user: &[[String; 2]]) -> Self {
+        let mut disabled: Vec<(String, String)> =
+            srdf.map(|s| s.pairs.iter().map(|(a, b, _)| (a.clone(), b.clone())).collect()).unwrap_or_default();
+        disabled.extend(user.iter().map(|[a, b]| (a.clone(), b.clone())));
+        PairFilter { disabled }
+    }
+
+    /// Whether links `a`, `b` are disabled (each may be several names joined by `+`: any pair of
+    /// them disables).
+    pub fn disabled(&self, a: &str, b: &str) -> bool {
+        a.split('+').any(|x| {
+            b.split('+').any(|y| self.disabled.iter().any(|(l1, l2)| (l1 == x && l2 == y) || (l1 == y && l2 == x)))
+        })
+    }
+
+    /// Whether bodies `x`, `y` of `geometry` are checked.
+    pub fn checks(&self, geometry: &ArmGeometry, x: usize, y: usize) -> bool {
+        let (bx, by) = (&geometry.bodies()[x], &geometry.bodies()[y]);
+        bx.part.abs_diff(by.part) >= 2 && !self.disabled(&bx.link, &by.link)
+    }
+
+    /// The checked capsule pairs `(i, j)`, `i < j`, at least one moved by a joint.
+    pub fn capsule_pairs(&self, geometry: &ArmGeometry) -> Vec<(usize, usize)> {
+        let caps = geometry.capsules();
+        let mut out = vec![];
+        for i in 0..caps.len() {
+            for j in i + 1..caps.len() {
+                if (caps[i].is_fixed() && caps[j].is_fixed()) || !self.checks(geometry, caps[i].body, caps[j].body) {
+                    continue;
+                }
+                out.push((i, j));
+            }
+        }
+        out
+    }
+
+    /// The checked body pairs `(x, y)`, `x < y`.
+    pub fn body_pairs(&self, geometry: &ArmGeometry) -> Vec<(usize, usize)> {
+        let n = geometry.bodies().len();
+        (0..n).flat_map(|x| (x + 1..n).map(move |y| (x, y))).filter(|&(x, y)| self.checks(geometry, x, y)).collect()
+    }
+}
+
+/// The self-collision constraints as one objective term.
+#[derive(Debug, Clone)]
+pub struct SelfCollision {
+    capsules: Arc<[ArmCapsule]>,
+    /// `(i, j, (rᵢ + rⱼ + d_s)²)`.
+    pairs: Vec<(usize, usize, f64)>,
+    penalty: Penalty,
+    dof: usize,
+}
+
+impl SelfCollision {
+    /// The constraints between the checked capsule pairs of `geometry` with margin `margin` [m].
+    pub fn new(geometry: &ArmGeometry, filter: &PairFilter, margin: f64, penalty: Penalty) -> Result<Self> {
+        penalty.validate().map_err(|e| e.within("self_collision"))?;
+        if !(margin >= 0.0 && margin.is_finite()) {
+            return Err(Error::parameter("self_collision.margin", margin, "a finite margin d_s >= 0 [m]"));
+        }
+        let caps = geometry.capsules();
+        let pairs = filter
+            .capsule_pairs(geometry)
+            .into_iter()
+            .map(|(i, j)| (i, j, (caps[i].radius + caps[j].radius + margin).powi(2)))
+            .collect();
+        Ok(SelfCollision { capsules: caps.into(), pairs, penalty, dof: geometry.dof() })
+    }
+
+    /// The number of scalar constraints (capsule pairs).
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// Whether there is no pair.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
+    /// The capsule pairs `(i, j)`.
+    pub fn pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.pairs.iter().map(|&(i, j, _)| (i, j))
+    }
+
+    #[inline]
+    fn h<T: Scalar>(&self, frames: &[Frame<T>], i: usize, j: usize, dp2: f64) -> T {
+        let (a1, b1) = self.capsules[i].ends(frames);
+        let (a2, b2) = self.capsules[j].ends(frames);
+        c::<T>(dp2) - segment_segment_distance2(&a1, &b1, &a2, &b2)
+    }
+}
+
+impl Term for SelfCollision {
+    fn name(&self) -> &str {
+        "self_collision"
+    }
+
+    fn dof(&self) -> Option<usize> {
+        Some(self.dof)
+    }
+
+    fn value<T: Scalar>(&self, ctx: &TermContext<'_, T>) -> T {
+        let mut s = T::zero();
+        for &(i, j, dp2) in &self.pairs {
+            s += self.penalty.apply(self.h(ctx.frames, i, j, dp2));
+        }
+        s
+    }
+
+    fn check(&self, ctx: &TermContext<'_, f64>) -> ConstraintCheck {
+        let mut out = ConstraintCheck { h_max: None, violated: 0 };
+        for &(i, j, dp2) in &self.pairs {
+            let h = self.h(ctx.frames, i, j, dp2);
+            out.h_max = Some(out.h_max.map_or(h, |m: f64| m.max(h)));
+            out.violated += usize::from(self.penalty.violated(h));
+        }
+        out
+    }
+
+    fn has_derivatives(&self) -> bool {
+        true
+    }
+
+    fn derivatives(&self, ctx: &TermContext<'_, f64>, kin: &FrameDerivatives, weight: f64, acc: &mut Accumulator<'_>) {
+        let hessian = acc.wants_hessian();
+        let mut g = [0.0; 12];
+        let mut hh = [0.0; 144];
+        for &(i, j, dp2) in &self.pairs {
+            let h = self.h(ctx.frames, i, j, dp2);
+            let p = self.penalty.apply(Dual2_64::new(h, 1.0, 0.0));
+            acc.value += weight * p.re;
+            if p.v1 == 0.0 && p.v2 == 0.0 {
+                continue;
+            }
+            let (a1, b1) = self.capsules[i].ends(ctx.frames);
+            let (a2, b2) = self.capsules[j].ends(ctx.frames);
+            let x: [f64; 12] = std::array::from_fn(|k| [a1, b1, a2, b2][k / 3][k % 3]);
+            if hessian {
+                let xd: [Dual2SVec64<12>; 12] = std::array::from_fn(|k| Dual2SVec64::from_re(x[k]).derivative(k));
+                let p3 = |o: usize| [xd[o], xd[o + 1], xd[o + 2]];
+                let v = c::<Dual2SVec64<12>>(dp2) - segment_segment_distance2(&p3(0), &p3(3), &p3(6), &p3(9));
+                let (grad, hess) = (v.v1.unwrap_generic(U1, Const::<12>), v.v2.unwrap_generic(Const::<12>, Const::<12>));
+                for a in 0..12 {
+                    g[a] = grad[a];
+                    for b in 0..12 {
+                        hh[a * 12 + b] = hess[(a, b)];
+                    }
+                }
+            } else {
+                let xd: [DualSVec64<12>; 12] = std::array::from_fn(|k| DualSVec64::from_re(x[k]).derivative(k));
+                let p3 = |o: usize| [xd[o], xd[o + 1], xd[o + 2]];
+                let v = c::<DualSVec64<12>>(dp2) - segment_segment_distance2(&p3(0), &p3(3), &p3(6), &p3(9));
+                g.copy_from_slice(v.eps.unwrap_generic(Const::<12>, U1).as_slice());
+            }
+            let [ra, rb] = self.capsules[i].point_refs(&a1, &b1);
+            let [rc, rd] = self.capsules[j].point_refs(&a2, &b2);
+            compose_anchored(acc, kin, &[ra, rb, rc, rd], &p, &mut g, &mut hh, hessian, weight);
+        }
+    }
+}
+
+/// Measures the exact self-clearance on the true bodies at every tick: the smallest signed distance
+/// over the checked body pairs, with the pair.
+#[derive(Debug, Clone)]
+pub struct SelfClearanceMonitor {
+    geometry: Arc<ArmGeometry>,
+    pairs: Vec<(usize, usize)>,
+}
+
+impl SelfClearanceMonitor {
+    /// The monitor over the body pairs `filter` checks.
+    pub fn new(geometry: Arc<ArmGeometry>, filter: &PairFilter) -> Self {
+        let pairs = filter.body_pairs(&geometry);
+        SelfClearanceMonitor { geometry, pairs }
+    }
+
+    /// The checked body pairs.
+    pub fn pairs(&self) -> &[(usize, usize)] {
+        &self.pairs
+    }
+
+    /// The smallest signed distance [m] over the pairs at `frames`, and the pair (`None` without pairs).
+    pub fn self_clearance(&self, frames: &[Frame<f64>]) -> Option<(f64, (usize, usize))> {
+        let mut best: Option<(f64, (usize, usize))> = None;
+        for &(x, y) in &self.pairs {
+            let (px, py): (Placed<'_>, Placed<'_>) = (self.geometry.placed(x, frames), self.geometry.placed(y, frames));
+            let d = placed_signed_distance(&px, &py);
+            if best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, (x, y)));
+            }
+        }
+        best
+    }
+
+    /// `link_x – link_y` of a body pair.
+    pub fn pair_name(&self, (x, y): (usize, usize)) -> String {
+        let b = self.geometry.bodies();
+        format!("{} – {}", b[x].link, b[y].link)
+    }
+}
+
+impl Monitor for SelfClearanceMonitor {
+    fn observe(&mut self, _t: f64, _q: &[f64], frames: &[Frame<f64>], _poses: &[Pose]) -> Observation {
+        match self.self_clearance(frames) {
+            Some((d, pair)) => Observation { self_clearance: Some(d), self_pair: Some(pair), ..Observation::default() },
+            None => Observation::default(),
+        }
+    }
+}
