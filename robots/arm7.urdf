@@ -109,7 +109,13 @@
       <geometry><cylinder radius="0.045" length="0.045"/></geometry>
     </collision>
   </link>
-  <link name="tool"/>
+  <link name="tool">
+    <!-- A tool (gripper) 0.16 m long on the flange (collision only: no mass in the dynamic model). -->
+    <collision>
+      <origin xyz="0 0 0.08" rpy="0 0 0"/>
+      <geometry><box size="0.06 0.08 0.16"/></geometry>
+    </collision>
+  </link>
 
   <joint name="joint1" type="revolute">
     <parent link="base"/>

@@ -17,20 +17,18 @@
 //!
 //! `d` the distance between the segments ([`crate::avoidance::pair_distance`]), so `h ≤ 0` exactly when
 //! the capsules are at least `d_s` apart. Each `h` goes through the penalty function; derivatives
-//! over the 12 end coordinates come from second-order vector duals (exact, see the pair-distance
-//! module for the branches), carried to `q` by the chain rule through anchored points.
+//! over the 12 end coordinates are in closed form ([`segment_distance2_derivatives`]), carried to `q` by the chain rule through anchored points.
 
 use std::sync::Arc;
 
-use nalgebra::{Const, U1};
-use num_dual::{Dual2_64, Dual2SVec64, DualSVec64};
+use num_dual::Dual2_64;
 use serde::Deserialize;
 
 use crate::avoidance::arm::{ArmCapsule, ArmGeometry, Placed};
 use crate::avoidance::clearance::bodies::placed_signed_distance;
 use crate::avoidance::constraint::compose_anchored;
 use crate::avoidance::monitor::{Monitor, Observation};
-use crate::avoidance::pair_distance::segment_segment_distance2;
+use crate::avoidance::pair_distance::{DEGENERATE_LEN2, segment_segment_closest, segment_segment_distance2};
 use crate::avoidance::penalty::Penalty;
 use crate::error::{Error, Result};
 use crate::inverse::objective::{ConstraintCheck, Term, TermContext};
@@ -231,28 +229,99 @@ impl Term for SelfCollision {
             }
             let (a1, b1) = self.capsules[i].ends(ctx.frames);
             let (a2, b2) = self.capsules[j].ends(ctx.frames);
-            let x: [f64; 12] = std::array::from_fn(|k| [a1, b1, a2, b2][k / 3][k % 3]);
+            // ∇h = −∇f, ∇²h = −∇²f for f = d² (closed form, `segment_distance2_derivatives`).
+            segment_distance2_derivatives(&a1, &b1, &a2, &b2, hessian, &mut g, &mut hh);
+            for v in g.iter_mut() {
+                *v = -*v;
+            }
             if hessian {
-                let xd: [Dual2SVec64<12>; 12] = std::array::from_fn(|k| Dual2SVec64::from_re(x[k]).derivative(k));
-                let p3 = |o: usize| [xd[o], xd[o + 1], xd[o + 2]];
-                let v = c::<Dual2SVec64<12>>(dp2) - segment_segment_distance2(&p3(0), &p3(3), &p3(6), &p3(9));
-                let (grad, hess) = (v.v1.unwrap_generic(U1, Const::<12>), v.v2.unwrap_generic(Const::<12>, Const::<12>));
-                for a in 0..12 {
-                    g[a] = grad[a];
-                    for b in 0..12 {
-                        hh[a * 12 + b] = hess[(a, b)];
-                    }
+                for v in hh.iter_mut() {
+                    *v = -*v;
                 }
-            } else {
-                let xd: [DualSVec64<12>; 12] = std::array::from_fn(|k| DualSVec64::from_re(x[k]).derivative(k));
-                let p3 = |o: usize| [xd[o], xd[o + 1], xd[o + 2]];
-                let v = c::<DualSVec64<12>>(dp2) - segment_segment_distance2(&p3(0), &p3(3), &p3(6), &p3(9));
-                g.copy_from_slice(v.eps.unwrap_generic(Const::<12>, U1).as_slice());
             }
             let [ra, rb] = self.capsules[i].point_refs(&a1, &b1);
             let [rc, rd] = self.capsules[j].point_refs(&a2, &b2);
             compose_anchored(acc, kin, &[ra, rb, rc, rd], &p, &mut g, &mut hh, hessian, weight);
         }
+    }
+}
+
+/// Gradient and (with `hessian`) Hessian, row-major 12 × 12, of the squared distance
+/// `f = d²(s₁, s₂)` between segments `a₁b₁`, `a₂b₂` over `x = (a₁, b₁, a₂, b₂)`, in closed form.
+///
+/// With the closest parameters `(s, t)` of [`segment_segment_closest`] (`P = a₁ + s d₁`,
+/// `Q = a₂ + t d₂`, `r = P − Q`), `f = |r|²` and by the envelope theorem `∇f = 2 Jᵀ r` with
+/// `J = [(1 − s) I, s I, −(1 − t) I, −t I]`. At fixed parameters `∇²f = 2 JᵀJ`; the parameters that
+/// are strictly inside `(0, 1)` (the free ones, `u`) move with `x`, and
+/// `∇²f = 2 JᵀJ − V M⁻¹ Vᵀ` with `M = ∂²f/∂u²` (`∂²f/∂s² = 2 d₁·d₁`, `∂²f/∂s∂t = −2 d₁·d₂`,
+/// `∂²f/∂t² = 2 d₂·d₂`) and `V = ∂(∇ₓf)/∂u`:
+/// `∂/∂s = 2 ([−r; r; 0; 0] + Jᵀ d₁)`, `∂/∂t = 2 ([0; 0; r; −r] − Jᵀ d₂)`.
+pub fn segment_distance2_derivatives(
+    a1: &[f64; 3],
+    b1: &[f64; 3],
+    a2: &[f64; 3],
+    b2: &[f64; 3],
+    hessian: bool,
+    g: &mut [f64; 12],
+    hh: &mut [f64; 144],
+) {
+    let cl = segment_segment_closest(a1, b1, a2, b2);
+    let (s, t) = (cl.s, cl.t);
+    let d1: [f64; 3] = std::array::from_fn(|i| b1[i] - a1[i]);
+    let d2: [f64; 3] = std::array::from_fn(|i| b2[i] - a2[i]);
+    let r: [f64; 3] = std::array::from_fn(|i| a1[i] + s * d1[i] - a2[i] - t * d2[i]);
+    let cw = [1.0 - s, s, -(1.0 - t), -t];
+    for b in 0..4 {
+        for i in 0..3 {
+            g[3 * b + i] = 2.0 * cw[b] * r[i];
+        }
+    }
+    if !hessian {
+        return;
+    }
+    hh.fill(0.0);
+    for bi in 0..4 {
+        for bj in 0..4 {
+            let w = 2.0 * cw[bi] * cw[bj];
+            for i in 0..3 {
+                hh[(3 * bi + i) * 12 + 3 * bj + i] = w;
+            }
+        }
+    }
+    let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+    let (dd1, dd2, d12) = (dot(&d1, &d1), dot(&d2, &d2), dot(&d1, &d2));
+    let free_s = s > 0.0 && s < 1.0 && dd1 > DEGENERATE_LEN2;
+    let free_t = t > 0.0 && t < 1.0 && dd2 > DEGENERATE_LEN2;
+    let vs: [f64; 12] = std::array::from_fn(|k| {
+        let (b, i) = (k / 3, k % 3);
+        2.0 * ([-r[i], r[i], 0.0, 0.0][b] + cw[b] * d1[i])
+    });
+    let vt: [f64; 12] = std::array::from_fn(|k| {
+        let (b, i) = (k / 3, k % 3);
+        2.0 * ([0.0, 0.0, r[i], -r[i]][b] - cw[b] * d2[i])
+    });
+    let mut sub = |v: &[f64; 12], w: &[f64; 12], c: f64| {
+        for a in 0..12 {
+            for b in 0..12 {
+                hh[a * 12 + b] -= c * v[a] * w[b];
+            }
+        }
+    };
+    match (free_s, free_t) {
+        (true, true) => {
+            let (m11, m12, m22) = (2.0 * dd1, -2.0 * d12, 2.0 * dd2);
+            let det = m11 * m22 - m12 * m12;
+            if det > 0.0 {
+                // M⁻¹ = [m22, −m12; −m12, m11] / det.
+                sub(&vs, &vs, m22 / det);
+                sub(&vs, &vt, -m12 / det);
+                sub(&vt, &vs, -m12 / det);
+                sub(&vt, &vt, m11 / det);
+            }
+        }
+        (true, false) => sub(&vs, &vs, 1.0 / (2.0 * dd1)),
+        (false, true) => sub(&vt, &vt, 1.0 / (2.0 * dd2)),
+        (false, false) => {}
     }
 }
 
