@@ -26,6 +26,9 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("s3d_jump_reach", include_str!("../../scenarios/s3d_jump_reach.toml")),
     ("arm7_pose_sphere", include_str!("../../scenarios/arm7_pose_sphere.toml")),
     ("panda_pose_sphere", include_str!("../../scenarios/panda_pose_sphere.toml")),
+    ("arm7_self_sweep", include_str!("../../scenarios/arm7_self_sweep.toml")),
+    ("panda_self_sweep", include_str!("../../scenarios/panda_self_sweep.toml")),
+    ("panda_mesh_self", include_str!("../../scenarios/panda_mesh_self.toml")),
 ];
 
 /// The folder the built-in scenarios' relative paths (a sensor's CSV, a URDF) are relative to: the
