@@ -311,6 +311,16 @@ fn point_and_sphere_distance_to_panda_hulls_match_brute_force() {
             let radius = rng.random_range(0.0..0.05);
             let parry = b.shape.distance_to_point(x) - radius;
             worst = worst.max((parry - (brute - radius)).abs());
+            // The clearance monitor's own exact point–hull distance (used for ball obstacles).
+            let ours =
+                elude::avoidance::clearance::bodies::point_shape_signed_distance(&b.shape, &x) - radius;
+            assert!(
+                (ours - (brute - radius)).abs() <= 1e-9,
+                "{}: clearance {ours} brute {}",
+                b.link,
+                brute - radius
+            );
+            worst = worst.max((ours - (brute - radius)).abs());
             assert!(
                 (parry - (brute - radius)).abs() <= 1e-9,
                 "{}: parry {parry} brute {}",

@@ -21,7 +21,9 @@ use nalgebra::DMatrix;
 
 fn arm7_geometry() -> (elude::Chain, ArmGeometry) {
     let chain = elude::model::robots::builtin("arm7").unwrap();
-    let parts = elude::model::bodies::load_bodies(elude::model::robots::ARM7_URDF, "arm7.urdf", &chain, &[], None).unwrap();
+    let parts =
+        elude::model::bodies::load_bodies(elude::model::robots::ARM7_URDF, "arm7.urdf", &chain, &[], None)
+            .unwrap();
     let g = ArmGeometry::collision(&chain, &parts).unwrap();
     (chain, g)
 }

@@ -94,8 +94,9 @@ pub struct PairFilter {
 impl PairFilter {
     /// The exclusions of an SRDF plus the user's pairs.
     pub fn new(srdf: Option<&Srdf>, user: &[[String; 2]]) -> Self {
-        let mut disabled: Vec<(String, String)> =
-            srdf.map(|s| s.pairs.iter().map(|(a, b, _)| (a.clone(), b.clone())).collect()).unwrap_or_default();
+        let mut disabled: Vec<(String, String)> = srdf
+            .map(|s| s.pairs.iter().map(|(a, b, _)| (a.clone(), b.clone())).collect())
+            .unwrap_or_default();
         disabled.extend(user.iter().map(|[a, b]| (a.clone(), b.clone())));
         PairFilter { disabled }
     }
@@ -104,7 +105,8 @@ impl PairFilter {
     /// them disables).
     pub fn disabled(&self, a: &str, b: &str) -> bool {
         a.split('+').any(|x| {
-            b.split('+').any(|y| self.disabled.iter().any(|(l1, l2)| (l1 == x && l2 == y) || (l1 == y && l2 == x)))
+            b.split('+')
+                .any(|y| self.disabled.iter().any(|(l1, l2)| (l1 == x && l2 == y) || (l1 == y && l2 == x)))
         })
     }
 
@@ -120,7 +122,9 @@ impl PairFilter {
         let mut out = vec![];
         for i in 0..caps.len() {
             for j in i + 1..caps.len() {
-                if (caps[i].is_fixed() && caps[j].is_fixed()) || !self.checks(geometry, caps[i].body, caps[j].body) {
+                if (caps[i].is_fixed() && caps[j].is_fixed())
+                    || !self.checks(geometry, caps[i].body, caps[j].body)
+                {
                     continue;
                 }
                 out.push((i, j));
@@ -132,7 +136,10 @@ impl PairFilter {
     /// The checked body pairs `(x, y)`, `x < y`.
     pub fn body_pairs(&self, geometry: &ArmGeometry) -> Vec<(usize, usize)> {
         let n = geometry.bodies().len();
-        (0..n).flat_map(|x| (x + 1..n).map(move |y| (x, y))).filter(|&(x, y)| self.checks(geometry, x, y)).collect()
+        (0..n)
+            .flat_map(|x| (x + 1..n).map(move |y| (x, y)))
+            .filter(|&(x, y)| self.checks(geometry, x, y))
+            .collect()
     }
 }
 
@@ -216,7 +223,13 @@ impl Term for SelfCollision {
         true
     }
 
-    fn derivatives(&self, ctx: &TermContext<'_, f64>, kin: &FrameDerivatives, weight: f64, acc: &mut Accumulator<'_>) {
+    fn derivatives(
+        &self,
+        ctx: &TermContext<'_, f64>,
+        kin: &FrameDerivatives,
+        weight: f64,
+        acc: &mut Accumulator<'_>,
+    ) {
         let hessian = acc.wants_hessian();
         let mut g = [0.0; 12];
         let mut hh = [0.0; 144];
@@ -349,7 +362,8 @@ impl SelfClearanceMonitor {
     pub fn self_clearance(&self, frames: &[Frame<f64>]) -> Option<(f64, (usize, usize))> {
         let mut best: Option<(f64, (usize, usize))> = None;
         for &(x, y) in &self.pairs {
-            let (px, py): (Placed<'_>, Placed<'_>) = (self.geometry.placed(x, frames), self.geometry.placed(y, frames));
+            let (px, py): (Placed<'_>, Placed<'_>) =
+                (self.geometry.placed(x, frames), self.geometry.placed(y, frames));
             let d = placed_signed_distance(&px, &py);
             if best.is_none_or(|(b, _)| d < b) {
                 best = Some((d, (x, y)));
@@ -368,7 +382,9 @@ impl SelfClearanceMonitor {
 impl Monitor for SelfClearanceMonitor {
     fn observe(&mut self, _t: f64, _q: &[f64], frames: &[Frame<f64>], _poses: &[Pose]) -> Observation {
         match self.self_clearance(frames) {
-            Some((d, pair)) => Observation { self_clearance: Some(d), self_pair: Some(pair), ..Observation::default() },
+            Some((d, pair)) => {
+                Observation { self_clearance: Some(d), self_pair: Some(pair), ..Observation::default() }
+            }
             None => Observation::default(),
         }
     }

@@ -192,7 +192,9 @@ impl Summary {
                 &mut traj.samples.iter().filter_map(|s| s.observation.promise_gap.map(|g| -g)),
             )
             .map(|g| -g),
-            self_clearance_min: fold_min(&mut traj.samples.iter().filter_map(|s| s.observation.self_clearance)),
+            self_clearance_min: fold_min(
+                &mut traj.samples.iter().filter_map(|s| s.observation.self_clearance),
+            ),
             self_clearance_pair: None,
             violated_samples: solved.iter().filter(|s| s.violated > 0).count(),
             fallbacks: reports.iter().map(|r| r.fallbacks).sum(),
@@ -234,8 +236,17 @@ pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()>
     header.extend(coords.iter().map(|c| format!("xd_{c}")));
     header.extend(coords.iter().map(|c| format!("x_{c}")));
     header.extend(
-        ["iterations", "initial_residual", "residual", "status", "limited", "faults", "clearance", "self_clearance"]
-            .map(String::from),
+        [
+            "iterations",
+            "initial_residual",
+            "residual",
+            "status",
+            "limited",
+            "faults",
+            "clearance",
+            "self_clearance",
+        ]
+        .map(String::from),
     );
     writeln!(out, "{}", header.join(","))?;
     for (k, s) in traj.samples.iter().enumerate() {

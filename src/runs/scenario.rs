@@ -536,8 +536,11 @@ impl Scenario {
             }
             (None, Some(file)) => {
                 let path = self.resolve_path(file);
-                let text = std::fs::read_to_string(&path).map_err(|error| Error::Io { path: path.clone(), error })?;
-                let label = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into());
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|error| Error::Io { path: path.clone(), error })?;
+                let label = path
+                    .file_name()
+                    .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into());
                 Ok(Some((text, label, path.parent().map(FsPath::to_path_buf))))
             }
             _ => Ok(None),
@@ -729,7 +732,9 @@ impl Scenario {
                 None => None,
             };
             if !sc.weight.is_finite() {
-                return Err(self.err(format!("self_collision.weight = {}: expected a finite weight", sc.weight)));
+                return Err(
+                    self.err(format!("self_collision.weight = {}: expected a finite weight", sc.weight))
+                );
             }
             let filter = PairFilter::new(srdf.as_ref(), &sc.disabled);
             if sc.avoid {
