@@ -69,6 +69,88 @@ impl Loop {
         Some(Loop { c, targets, poses, k: 0 })
     }
 
+    /// The Panda loop with the 10 obstacles as closest-point constraints (their even superquadric of
+    /// power 2 is a sphere, a quadric) on the arm's capsules: the segment model (`collision =
+    /// false`) or the capsules of `panda_collision.urdf`, with self-collision (SRDF pairs skipped)
+    /// when `self_collision`.
+    fn whole_body(collision: bool, self_collision: bool) -> Option<Loop> {
+        use elude::avoidance::arm::ArmGeometry;
+        use elude::avoidance::constraint::{ConstraintKind, MarginMode, ObstacleConstraint};
+        use elude::avoidance::obstacle::motion::Static;
+        use elude::avoidance::obstacle::superquadric::Superquadric;
+        use elude::avoidance::self_collision::{PairFilter, SelfCollision};
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/robots");
+        let file = dir.join("panda_collision.urdf");
+        if !file.exists() {
+            return None;
+        }
+        let chain =
+            elude::model::urdf::load_file(&file, Some("panda_link0"), Some("panda_hand_tcp"), &[]).ok()?;
+        let q0 = Arm::Panda.q0();
+        let n = chain.dof();
+        let geometry = if collision {
+            let parts = elude::model::bodies::load_bodies_file(&file, &chain, &[]).ok()?;
+            ArmGeometry::collision(&chain, &parts).ok()?
+        } else {
+            let radii: Vec<f64> = (0..n).map(|k| chain.link_radius(k).unwrap_or(0.05)).collect();
+            ArmGeometry::segments(&chain, &radii)
+        };
+        let capsules: std::sync::Arc<[_]> = geometry.capsules().into();
+        let mut objective = Objective::new().with(1.0, MinDisplacement::new(vec![1.0; n]).unwrap()).unwrap();
+        let list = common::arm_obstacles(&chain, &q0, 10, common::ARM_PENALTY);
+        let poses: Vec<Pose> = list.iter().map(|o| *o.pose()).collect();
+        for (i, p) in poses.iter().enumerate() {
+            let o = ObstacleConstraint::on_capsules(
+                format!("ball{i}"),
+                ConstraintKind::ClosestPoint(geometry.moving_capsules()),
+                Superquadric::Sphere { r: 0.06 },
+                0.05,
+                MarginMode::Inflate,
+                elude::avoidance::penalty::Penalty::LimitedInternal { h0: -0.5 },
+                std::sync::Arc::new(Static(*p)),
+                capsules.clone(),
+                n,
+                None,
+            )
+            .ok()?;
+            objective.push(1e-4, Box::new(o.for_obstacle(i))).unwrap();
+        }
+        if self_collision {
+            let srdf = elude::model::srdf::load_srdf(
+                dir.join("example-robot-data/robots/panda_description/srdf/panda.srdf"),
+            )
+            .ok()?;
+            let term = SelfCollision::new(
+                &geometry,
+                &PairFilter::new(Some(&srdf), &[]),
+                0.01,
+                elude::avoidance::penalty::Penalty::LimitedInternal { h0: -0.02 },
+            )
+            .ok()?;
+            objective.push(1e-4, Box::new(term)).unwrap();
+        }
+        let (p0, r0) = common::tip(&chain, &q0);
+        let path = common::arm_path(&p0);
+        let samples = path.samples(common::ARM_DT);
+        let targets = (1..=samples)
+            .map(|k| Target { position: path.position(k, common::ARM_DT), rotation: r0 })
+            .collect();
+        let settings = Settings {
+            jacobian: JacobianPolicy::Reuse,
+            warm_start: WarmStart::Quadratic,
+            ..Settings::default()
+        };
+        let problem = Problem { chain, task: Task::Pose, objective };
+        let c = Controller::new(
+            problem,
+            ControllerSettings::new(settings, LimitSettings::default(), common::ARM_DT),
+            &q0,
+        )
+        .ok()?
+        .with_obstacles(poses.iter().enumerate().map(|(i, p)| (format!("ball{i}"), *p)));
+        Some(Loop { c, targets, poses, k: 0 })
+    }
+
     fn tick(&mut self) -> elude::control::Tick {
         for (i, p) in self.poses.iter().enumerate() {
             self.c.set_obstacle_pose(i, p, None).unwrap();
@@ -193,6 +275,29 @@ fn controller(c: &mut Criterion) {
         g.finish();
         tails(&format!("controller/{id}"), &mut lp, 100_000);
         intrinsic(&format!("controller/{id}"), || Loop::new(arm, 10).unwrap(), 100_000, 5);
+    }
+    // The whole body, side by side: closest-point constraints on the segment capsules, on the
+    // collision capsules of panda_collision.urdf, and with self-collision on.
+    for (name, collision, self_collision) in
+        [("segments", false, false), ("collision", true, false), ("collision+self", true, true)]
+    {
+        let Some(mut lp) = Loop::whole_body(collision, self_collision) else {
+            common::panda_missing("controller/panda_body");
+            return;
+        };
+        let id = format!("panda_body/10/{name}");
+        let mut g = c.benchmark_group("controller");
+        g.bench_function(&id, |b| {
+            b.iter_custom(|iters| {
+                let start = Instant::now();
+                for _ in 0..iters {
+                    black_box(lp.tick());
+                }
+                start.elapsed()
+            })
+        });
+        g.finish();
+        tails(&format!("controller/{id}"), &mut lp, 20_000);
     }
 }
 
