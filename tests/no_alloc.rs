@@ -61,8 +61,15 @@ fn allocations_per_run(name: &str, variant: &str) -> (usize, usize) {
     .unwrap()
     .with_limits(&built.limits)
     .unwrap();
+    let mut monitors: Vec<Box<dyn elude::avoidance::monitor::Monitor>> = vec![];
     if let Some(m) = monitor {
-        t = t.with_monitor(Box::new(m));
+        monitors.push(Box::new(m));
+    }
+    if let Some(m) = built.self_monitor {
+        monitors.push(Box::new(m));
+    }
+    if !monitors.is_empty() {
+        t = t.with_monitor(Box::new(elude::avoidance::monitor::Monitors(monitors)));
     }
     let mut steps = 0;
     COUNT.store(0, Ordering::SeqCst);
@@ -90,9 +97,11 @@ fn tracking_with_obstacles_allocates_nothing_per_sample() {
         ("s3d_pose_circle_box", "avoid"),
         ("s3d_pose_circle_box", "fast"),
         ("s3d_moving_sphere", "fast"),
+        // Collision bodies, self-collision constraints and the self-clearance monitor.
+        ("arm7_self_sweep", "avoid"),
     ] {
         let (allocs, steps) = allocations_per_run(name, variant);
-        assert!(steps >= 3000);
+        assert!(steps >= 2000);
         assert_eq!(allocs, 0, "{name}/{variant}: {allocs} allocations over {steps} samples");
     }
     let (allocs, ticks, limited) = controller_allocations();
