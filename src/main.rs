@@ -65,6 +65,31 @@ enum Command {
         #[arg(long = "package-path", value_name = "DIR")]
         package_path: Vec<PathBuf>,
     },
+    /// Sample configurations within the joint ranges and list how often each checked pair of links
+    /// touches (collision bodies, adjacent links and SRDF pairs skipped); prints the pairs that never
+    /// or always touch as a `[self_collision] disabled = [...]` line to keep or edit.
+    SelfPairs {
+        /// URDF file.
+        file: PathBuf,
+        /// Tip link.
+        #[arg(long)]
+        tip: String,
+        /// Root link (default: the tree's root).
+        #[arg(long)]
+        root: Option<String>,
+        /// Package root for `package://NAME/rest` mesh URIs, repeatable.
+        #[arg(long = "package-path", value_name = "DIR")]
+        package_path: Vec<PathBuf>,
+        /// SRDF whose `disable_collisions` pairs are skipped.
+        #[arg(long)]
+        srdf: Option<PathBuf>,
+        /// Configurations to sample.
+        #[arg(long, default_value_t = 10_000)]
+        samples: usize,
+        /// Random seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Print the tip pose and geometric Jacobian of a URDF chain at a configuration, as JSON.
     Fk {
         /// URDF file.
@@ -109,6 +134,26 @@ fn real_main() -> Result<()> {
                 strict,
             )?;
             println!("{report}");
+            Ok(())
+        }
+        Command::SelfPairs { file, tip, root, package_path, srdf, samples, seed } => {
+            use elude::avoidance::self_collision::{PairFilter, sample_pair_contacts};
+            let chain = elude::model::urdf::load_file(&file, root.as_deref(), Some(&tip), &[])?;
+            let parts = elude::model::bodies::load_bodies_file(&file, &chain, &package_path)?;
+            let geometry = elude::avoidance::arm::ArmGeometry::collision(&chain, &parts)?;
+            let srdf = srdf.map(elude::model::srdf::load_srdf).transpose()?;
+            let filter = PairFilter::new(srdf.as_ref(), &[]);
+            let stats = sample_pair_contacts(&chain, &geometry, &filter, samples, seed)?;
+            let mut disabled = vec![];
+            for s in &stats {
+                let share = s.in_contact as f64 / s.samples.max(1) as f64;
+                println!("{:>7.3} %  {} – {}", 100.0 * share, s.links.0, s.links.1);
+                if s.in_contact == 0 || s.in_contact == s.samples {
+                    disabled.push(format!("[\"{}\", \"{}\"]", s.links.0, s.links.1));
+                }
+            }
+            println!("# pairs that never or always touched over {samples} configurations (seed {seed}):");
+            println!("disabled = [{}]", disabled.join(", "));
             Ok(())
         }
         Command::Fk { file, tip, root, q } => {

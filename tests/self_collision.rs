@@ -129,3 +129,19 @@ fn pairs_skip_adjacent_and_disabled_links() {
     assert_eq!(some.len(), all.len() - 1);
     assert!(!some.iter().any(|&(x, y)| g.bodies()[x].link == "base" && g.bodies()[y].link == "tool"));
 }
+
+#[test]
+fn sampled_pair_contacts_are_seeded_and_find_the_wrist_pair() {
+    use elude::avoidance::self_collision::sample_pair_contacts;
+    let (chain, g) = arm7_geometry();
+    let f = PairFilter::default();
+    let a = sample_pair_contacts(&chain, &g, &f, 3000, 9).unwrap();
+    assert_eq!(a, sample_pair_contacts(&chain, &g, &f, 3000, 9).unwrap());
+    assert_eq!(a.len(), 27);
+    let wrist = a.iter().find(|p| p.links == ("link5".to_string(), "link7".to_string())).unwrap();
+    // link 6 is 8 cm long: the wrist capsules touch once joint 6 folds far enough, not always.
+    assert!(wrist.in_contact > 0 && wrist.in_contact < wrist.samples, "{wrist:?}");
+    // Upper arm and forearm links two joints apart on a straight chain never touch.
+    let never = a.iter().find(|p| p.links == ("link2".to_string(), "link4".to_string())).unwrap();
+    assert_eq!(never.in_contact, 0);
+}

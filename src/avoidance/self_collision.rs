@@ -338,6 +338,85 @@ pub fn segment_distance2_derivatives(
     }
 }
 
+/// How often a pair of links touched over sampled configurations ([`sample_pair_contacts`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PairContacts {
+    /// The two links.
+    pub links: (String, String),
+    /// Samples at which some body of one touched (exact signed distance ≤ 0) some body of the other.
+    pub in_contact: usize,
+    /// Samples drawn.
+    pub samples: usize,
+}
+
+/// The checked link pairs of `geometry` (as `filter` selects them) with how often they touch over
+/// `samples` configurations drawn uniformly within the joint ranges of `chain` (unbounded joints in
+/// `[−π, π]`), seeded: pairs that never or always touch are candidates for a user's `disabled` list,
+/// as MoveIt's setup assistant proposes. Errors when `geometry` is not `chain`'s.
+pub fn sample_pair_contacts(
+    chain: &crate::model::chain::Chain,
+    geometry: &ArmGeometry,
+    filter: &PairFilter,
+    samples: usize,
+    seed: u64,
+) -> Result<Vec<PairContacts>> {
+    use rand_chacha::ChaCha8Rng;
+    use rand_chacha::rand_core::{RngCore, SeedableRng};
+    let n = chain.dof();
+    if geometry.dof() != n {
+        return Err(Error::Dimension { what: "geometry joints", expected: n, got: geometry.dof() });
+    }
+    let ranges: Vec<(f64, f64)> = chain
+        .ranges()
+        .into_iter()
+        .map(|(lo, hi)| (lo.max(-std::f64::consts::PI), hi.min(std::f64::consts::PI)))
+        .collect();
+    let pairs = filter.body_pairs(geometry);
+    let bodies = geometry.bodies();
+    let mut names: Vec<(String, String)> = vec![];
+    let index: Vec<usize> = pairs
+        .iter()
+        .map(|&(x, y)| {
+            let key = (bodies[x].link.clone(), bodies[y].link.clone());
+            match names.iter().position(|k| *k == key) {
+                Some(i) => i,
+                None => {
+                    names.push(key);
+                    names.len() - 1
+                }
+            }
+        })
+        .collect();
+    let mut counts = vec![0usize; names.len()];
+    let mut touched = vec![false; names.len()];
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut q = vec![0.0; n];
+    let mut frames = vec![Frame::default(); n + 1];
+    for _ in 0..samples {
+        for (v, (lo, hi)) in q.iter_mut().zip(&ranges) {
+            let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+            *v = lo + u * (hi - lo);
+        }
+        crate::kinematics::forward::forward(chain, &q, &mut frames);
+        touched.fill(false);
+        for (p, &(x, y)) in pairs.iter().enumerate() {
+            if !touched[index[p]]
+                && placed_signed_distance(&geometry.placed(x, &frames), &geometry.placed(y, &frames)) <= 0.0
+            {
+                touched[index[p]] = true;
+            }
+        }
+        for (c, t) in counts.iter_mut().zip(&touched) {
+            *c += usize::from(*t);
+        }
+    }
+    Ok(names
+        .into_iter()
+        .zip(counts)
+        .map(|(links, in_contact)| PairContacts { links, in_contact, samples })
+        .collect())
+}
+
 /// Measures the exact self-clearance on the true bodies at every tick: the smallest signed distance
 /// over the checked body pairs, with the pair.
 #[derive(Debug, Clone)]
