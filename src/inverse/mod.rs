@@ -3,6 +3,7 @@
 //! algebra they share.
 
 pub mod extended;
+pub mod ik;
 pub mod linalg;
 pub mod nullspace;
 pub mod objective;
