@@ -46,12 +46,14 @@ struct Row {
     solved: usize,
     total: usize,
     times: Vec<f64>,
+    /// Solutions past a limit by at most [`LIMIT_SLACK`] (counted as solved).
+    past_limit: usize,
     note: String,
 }
 
 impl Row {
     fn new(solver: &str, total: usize) -> Self {
-        Row { solver: solver.into(), solved: 0, total, times: Vec::with_capacity(total), note: String::new() }
+        Row { solver: solver.into(), solved: 0, total, times: Vec::with_capacity(total), past_limit: 0, note: String::new() }
     }
 
     fn print(&mut self) {
@@ -60,31 +62,71 @@ impl Row {
         let q = |p: f64| t[((t.len() - 1) as f64 * p).round() as usize];
         let mean = t.iter().sum::<f64>() / t.len() as f64;
         println!(
-            "  {:<26} {:>8.2} % {:>10.3} {:>10.3} {:>10.3} {:>10.3}  {}",
+            "  {:<26} {:>8.2} % {:>10.4} {:>10.4} {:>10.4} {:>10.4}  {}{}",
             self.solver,
             100.0 * self.solved as f64 / self.total as f64,
             mean,
             q(0.5),
             q(0.99),
             q(1.0),
-            self.note
+            self.note,
+            if self.past_limit > 0 {
+                format!("; {} past a limit by ≤ {LIMIT_SLACK:e}", self.past_limit)
+            } else {
+                String::new()
+            }
         );
     }
 }
 
+/// Slack [rad or m] on the joint ranges when checking a solution: TRAC-IK keeps the limits in single
+/// precision, so its solutions may pass a limit by ~1e-7 (counted apart, see [`Check::past_limit`]).
+const LIMIT_SLACK: f64 = 1e-6;
+
+/// The check of one returned configuration against elude's FK.
+#[derive(PartialEq)]
+enum Check {
+    /// Within the ranges and the tolerance.
+    Solved,
+    /// Within the tolerance, but past a limit by at most [`LIMIT_SLACK`].
+    PastLimit,
+    /// Not a solution.
+    Failed,
+}
+
+impl Check {
+    fn solved(&self) -> bool {
+        *self != Check::Failed
+    }
+    fn past_limit(&self) -> bool {
+        *self == Check::PastLimit
+    }
+}
+
 /// Whether `q` lies within the ranges and reaches the target to the tolerance (elude's FK).
-fn verified(chain: &Chain, ranges: &[(f64, f64)], target: &Target, q: &[f64]) -> bool {
+fn verified(chain: &Chain, ranges: &[(f64, f64)], target: &Target, q: &[f64]) -> Check {
     let continuous: Vec<bool> = (0..chain.dof())
         .map(|k| chain.actuated_joint(k).kind == elude::model::joint::JointKind::Continuous)
         .collect();
-    if q.len() != chain.dof()
-        || q.iter().enumerate().any(|(i, v)| !continuous[i] && (*v < ranges[i].0 || *v > ranges[i].1))
-    {
-        return false;
+    if q.len() != chain.dof() || q.iter().any(|v| !v.is_finite()) {
+        return Check::Failed;
     }
-    let Ok(tip) = tip_pose(chain, q) else { return false };
+    let excess = q
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !continuous[*i])
+        .map(|(i, v)| (ranges[i].0 - v).max(v - ranges[i].1))
+        .fold(0.0, f64::max);
+    if excess > LIMIT_SLACK {
+        return Check::Failed;
+    }
+    let Ok(tip) = tip_pose(chain, q) else { return Check::Failed };
     let e = Task::Pose.error(target, &tip);
-    e.position <= TOLERANCE && e.orientation <= TOLERANCE
+    match (e.position <= TOLERANCE && e.orientation <= TOLERANCE, excess > 0.0) {
+        (false, _) => Check::Failed,
+        (true, false) => Check::Solved,
+        (true, true) => Check::PastLimit,
+    }
 }
 
 fn k_pose(t: &Target) -> k::Isometry3<f64> {
@@ -114,13 +156,11 @@ fn run(name: &str, opts: &Options) -> Result<(), Box<dyn std::error::Error>> {
     let ranges = chain.ranges();
     let seed = mid_range(&chain);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);
-    let mut configs = Vec::with_capacity(opts.samples);
     let mut targets = Vec::with_capacity(opts.samples);
     for _ in 0..opts.samples {
         let q: Vec<f64> = ranges.iter().map(|&(lo, hi)| rng.random_range(lo..=hi)).collect();
         let p = tip_pose(&chain, &q)?;
         targets.push(Target { position: p.p, rotation: p.r });
-        configs.push(q);
     }
     println!(
         "\n{name}: {} ({n} joints, {root} -> {tip}), {} targets, seed {:?}",
@@ -143,9 +183,9 @@ fn run(name: &str, opts: &Options) -> Result<(), Box<dyn std::error::Error>> {
         let r = ik.solve(t, &seed)?;
         row.times.push(start.elapsed().as_secs_f64() * 1e3);
         attempts += r.attempts;
-        if r.solved() && verified(&chain, &ranges, t, ik.solution()) {
-            row.solved += 1;
-        }
+        let check = verified(&chain, &ranges, t, ik.solution());
+        row.solved += (r.solved() && check.solved()) as usize;
+        row.past_limit += (r.solved() && check.past_limit()) as usize;
     }
     row.note = format!("{:.2} attempts per solve", attempts as f64 / opts.samples as f64);
     row.print();
@@ -197,26 +237,29 @@ fn run(name: &str, opts: &Options) -> Result<(), Box<dyn std::error::Error>> {
                 return Ok(());
             }
             let res: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&results_file)?)?;
-            let mut row = Row::new("TRAC-IK (pytracik, Speed)", opts.samples);
-            let mut reported = 0;
-            for (i, r) in res["results"].as_array().ok_or("results missing")?.iter().enumerate() {
-                row.times.push(r["time_s"].as_f64().unwrap_or(f64::NAN) * 1e3);
-                if let Some(q) = r["q"].as_array() {
-                    reported += 1;
-                    let q: Vec<f64> = q.iter().filter_map(|v| v.as_f64()).collect();
-                    if verified(&chain, &ranges, &targets[i], &q) {
-                        row.solved += 1;
+            for run in res["runs"].as_array().ok_or("runs missing")? {
+                let eps = run["epsilon"].as_f64().unwrap_or(f64::NAN);
+                let mut row = Row::new(&format!("TRAC-IK eps {eps:.3}"), opts.samples);
+                row.solver = format!("TRAC-IK (eps {eps:.2e})");
+                let mut reported = 0;
+                for (i, r) in run["results"].as_array().ok_or("results missing")?.iter().enumerate() {
+                    row.times.push(r["time_s"].as_f64().unwrap_or(f64::NAN) * 1e3);
+                    if let Some(q) = r["q"].as_array() {
+                        reported += 1;
+                        let q: Vec<f64> = q.iter().filter_map(|v| v.as_f64()).collect();
+                        let check = verified(&chain, &ranges, &targets[i], &q);
+                        row.solved += check.solved() as usize;
+                        row.past_limit += check.past_limit() as usize;
                     }
                 }
+                row.note = format!(
+                    "it reports {:.2} % (its test: each twist component ≤ eps)",
+                    100.0 * reported as f64 / opts.samples as f64
+                );
+                row.print();
             }
-            row.note = format!(
-                "it reported {:.2} % solved (its own test: each twist component ≤ 1e-5)",
-                100.0 * reported as f64 / opts.samples as f64
-            );
-            row.print();
         }
     }
-    let _ = configs;
     Ok(())
 }
 
@@ -255,9 +298,9 @@ fn k_rows(
         let start = Instant::now();
         let ok = solver.solve(&arm, &goal).is_ok();
         single.times.push(start.elapsed().as_secs_f64() * 1e3);
-        if ok && verified(chain, ranges, t, &arm.joint_positions()) {
-            single.solved += 1;
-        }
+        let check = verified(chain, ranges, t, &arm.joint_positions());
+        single.solved += (ok && check.solved()) as usize;
+        single.past_limit += (ok && check.past_limit()) as usize;
         arm.set_joint_positions_clamped(seed);
         let start = Instant::now();
         let mut ok = false;
@@ -274,9 +317,9 @@ fn k_rows(
             arm.set_joint_positions_clamped(&q);
         }
         restarts.times.push(start.elapsed().as_secs_f64() * 1e3);
-        if ok && verified(chain, ranges, t, &arm.joint_positions()) {
-            restarts.solved += 1;
-        }
+        let check = verified(chain, ranges, t, &arm.joint_positions());
+        restarts.solved += (ok && check.solved()) as usize;
+        restarts.past_limit += (ok && check.past_limit()) as usize;
     }
     single.note = "100 iterations, step 0.5".into();
     restarts.note = format!("{:.2} descents per solve", tries as f64 / targets.len() as f64);

@@ -64,3 +64,18 @@ impl Monitor for Monitors {
         self.0.iter_mut().fold(Observation::default(), |acc, m| acc.merge(m.observe(t, q, frames, poses)))
     }
 }
+
+/// Every monitor is a clearance check for the IK ([`crate::inverse::ik::Ik::with_clearance`]): its
+/// clearance with the obstacles at `t = 0` (each obstacle's own motion at 0).
+impl<M: Monitor> crate::inverse::ik::ClearanceCheck for M {
+    fn clearance(&mut self, q: &[f64], frames: &[Frame<f64>]) -> Option<f64> {
+        self.observe(0.0, q, frames, &[]).clearance
+    }
+}
+
+/// A boxed monitor (e.g. the one a scene builds) is one too.
+impl crate::inverse::ik::ClearanceCheck for Box<dyn Monitor> {
+    fn clearance(&mut self, q: &[f64], frames: &[Frame<f64>]) -> Option<f64> {
+        self.observe(0.0, q, frames, &[]).clearance
+    }
+}

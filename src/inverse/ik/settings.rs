@@ -65,7 +65,7 @@ impl Default for IkSettings {
             iterations: 60,
             stall_window: 6,
             stall_ratio: 0.5,
-            damping: 1e-4,
+            damping: 1e-9,
         }
     }
 }
