@@ -53,7 +53,14 @@ struct Row {
 
 impl Row {
     fn new(solver: &str, total: usize) -> Self {
-        Row { solver: solver.into(), solved: 0, total, times: Vec::with_capacity(total), past_limit: 0, note: String::new() }
+        Row {
+            solver: solver.into(),
+            solved: 0,
+            total,
+            times: Vec::with_capacity(total),
+            past_limit: 0,
+            note: String::new(),
+        }
     }
 
     fn print(&mut self) {

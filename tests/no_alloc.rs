@@ -107,6 +107,65 @@ fn tracking_with_obstacles_allocates_nothing_per_sample() {
     let (allocs, ticks, limited) = controller_allocations();
     assert!(limited > 100, "the limits acted at {limited} ticks");
     assert_eq!(allocs, 0, "controller: {allocs} allocations over {ticks} ticks");
+    let (allocs, solves) = ik_allocations();
+    assert_eq!(allocs, 0, "ik: {allocs} allocations over {solves} solves");
+}
+
+/// `Ik::solve` after set-up: pose, position and planar tasks, every selection, a clearance check
+/// (the scene's monitor), a time budget, unreachable targets and refused input.
+fn ik_allocations() -> (usize, usize) {
+    use elude::inverse::ik::{Budget, Ik, IkSettings, Selection};
+    use elude::inverse::objective::{Objective, Posture};
+    use elude::inverse::task::{Target, Task};
+    let text = include_str!("data/arm7_sphere_loop.toml");
+    let built = elude::runs::scenario::ScenarioFile::parse(text, "loop", None)
+        .unwrap()
+        .resolve(None)
+        .unwrap()
+        .build()
+        .unwrap();
+    let chain = built.problem.chain.clone();
+    let monitor = built.scene.monitor(&chain).unwrap().unwrap();
+    let s = IkSettings { budget: Budget::attempts(30), ..IkSettings::default() };
+    let rest = vec![0.1; 7];
+    let posture = Objective::new().with(1.0, Posture::new(vec![1.0; 7], rest.clone()).unwrap()).unwrap();
+    let mut solvers = vec![
+        Ik::new(&chain, Task::Pose, s).unwrap(),
+        Ik::new(&chain, Task::Position, s).unwrap().with_selection(Selection::NearestSeed).unwrap(),
+        Ik::new(&chain, Task::Pose, s).unwrap().with_selection(Selection::NearestRest(rest)).unwrap(),
+        Ik::new(&chain, Task::Pose, s).unwrap().with_selection(Selection::Objective(posture)).unwrap(),
+        Ik::new(&chain, Task::Pose, s).unwrap().with_clearance(Box::new(monitor), 0.05).unwrap(),
+        Ik::new(
+            &chain,
+            Task::Pose,
+            IkSettings { budget: Budget::time(std::time::Duration::from_micros(300)), ..s },
+        )
+        .unwrap(),
+    ];
+    let planar = elude::model::robots::builtin("planar_4r").unwrap();
+    let mut ik_planar = Ik::new(&planar, Task::Planar, s).unwrap();
+    let tip = elude::kinematics::forward::tip_pose(&chain, &built.q0).unwrap();
+    let reachable = Target { position: tip.p, rotation: tip.r };
+    let far = Target { position: [3.0, 0.0, 0.0], rotation: tip.r };
+    let mut nan = reachable;
+    nan.position[0] = f64::NAN;
+    let seed = [0.0; 7];
+    let mut solves = 0;
+    let mut solved = 0;
+    COUNT.store(0, Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
+    for ik in solvers.iter_mut() {
+        for target in [&reachable, &far] {
+            solved += ik.solve(target, &seed).unwrap().solved() as usize;
+            solves += 1;
+        }
+    }
+    solved += ik_planar.solve(&Target::at([0.7, 0.9, 0.0]), &[0.1; 4]).unwrap().solved() as usize;
+    ARMED.with(|a| a.set(false));
+    // Refused input builds an error message (that allocates); outside the count.
+    assert!(solvers[0].solve(&nan, &seed).is_err());
+    assert_eq!(solved, solvers.len() + 1, "every reachable target is solved, no unreachable one");
+    (COUNT.load(Ordering::SeqCst), solves + 1)
 }
 
 /// The per-tick controller with limits enforced, a sensed obstacle set every tick (and a dropout), a

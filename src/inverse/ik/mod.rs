@@ -83,7 +83,8 @@ pub fn check_target(task: Task, target: &Target) -> Result<()> {
             dev = dev.max(d.abs());
         }
     }
-    let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1]) - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+    let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
+        - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
         + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
     if dev > ORTHONORMAL_TOLERANCE || det <= 0.0 {
         return Err(Error::parameter(
@@ -285,7 +286,8 @@ impl Ik {
         self.sampler.reseed(s.rng_seed);
         self.seed.copy_from_slice(seed);
         let mut kept: Option<Kept> = None;
-        let mut closest = Kept { score: f64::INFINITY, position: f64::INFINITY, orientation: 0.0, clearance: None };
+        let mut closest =
+            Kept { score: f64::INFINITY, position: f64::INFINITY, orientation: 0.0, clearance: None };
         let (mut attempts, mut iterations, mut solutions, mut rejected) = (0, 0, 0, 0);
         while attempts < s.budget.attempts {
             if attempts == 0 {
@@ -321,7 +323,8 @@ impl Ik {
                     break;
                 }
             } else if kept.is_none() && out.err2 < closest.score {
-                closest = Kept { score: out.err2, position: out.position, orientation: out.orientation, clearance };
+                closest =
+                    Kept { score: out.err2, position: out.position, orientation: out.orientation, clearance };
                 self.closest.copy_from_slice(&self.q);
             }
             if out.timed_out || deadline.is_some_and(|d| Instant::now() >= d) {
