@@ -104,6 +104,52 @@ enum Command {
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = joint_value)]
         q: Vec<f64>,
     },
+    /// Solve the inverse kinematics of a URDF chain: a configuration within the joint limits whose tip
+    /// reaches a pose (or a position), printed as JSON. Exit status: 0 solved, 1 not found within the
+    /// budget, 2 bad input.
+    #[command(group(clap::ArgGroup::new("target").required(true).args(["pose", "position"])))]
+    Ik {
+        /// URDF file.
+        file: PathBuf,
+        /// Tip link.
+        #[arg(long)]
+        tip: String,
+        /// Root link (default: the tree's root); the target is in its frame.
+        #[arg(long)]
+        root: Option<String>,
+        /// Target pose: x,y,z [m], roll,pitch,yaw [rad] (URDF convention R = Rz(yaw)·Ry(pitch)·Rx(roll)).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_hyphen_values = true,
+            value_parser = coordinate,
+            value_name = "X,Y,Z,ROLL,PITCH,YAW"
+        )]
+        pose: Vec<f64>,
+        /// Target position: x,y,z [m] (3-D position task), or x,y [m] (planar task, the base's x-y plane).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = coordinate, value_name = "X,Y,Z")]
+        position: Vec<f64>,
+        /// Seed configuration, one value per joint [rad or m] (default: the middle of every range).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = joint_value)]
+        seed: Vec<f64>,
+        /// Time budget [ms].
+        #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
+        timeout_ms: f64,
+        /// Largest accepted position error [m] and orientation error [rad].
+        #[arg(long, default_value_t = 1e-5, allow_hyphen_values = true)]
+        tolerance: f64,
+        /// Also stop after this many attempts (the first from the seed, the others from random
+        /// configurations): with a large --timeout-ms, the answer then depends on the inputs alone.
+        #[arg(long)]
+        attempts: Option<usize>,
+        /// Seed of the random restarts.
+        #[arg(long, default_value_t = 0)]
+        rng_seed: u64,
+        /// Package root for `package://` URIs, as for `inspect` (repeatable). The IK reads no mesh, so
+        /// it is accepted for a command line shared with `inspect`; the folders must exist.
+        #[arg(long = "package-path", value_name = "DIR")]
+        package_path: Vec<PathBuf>,
+    },
     /// Measure the pseudo-distance margins against exact distances (table, accuracy.json, figures).
     Accuracy {
         /// Output folder.
@@ -121,6 +167,41 @@ fn main() {
 
 fn real_main() -> Result<()> {
     let cli = Cli::parse();
+    if let Some(Command::Ik {
+        file,
+        tip,
+        root,
+        pose,
+        position,
+        seed,
+        timeout_ms,
+        tolerance,
+        attempts,
+        rng_seed,
+        package_path,
+    }) = cli.command
+    {
+        let args = IkArgs {
+            file,
+            tip,
+            root,
+            pose,
+            position,
+            seed,
+            timeout_ms,
+            tolerance,
+            attempts,
+            rng_seed,
+            package_path,
+        };
+        match run_ik(&args) {
+            Ok(solved) => std::process::exit(if solved { 0 } else { 1 }),
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                std::process::exit(2);
+            }
+        }
+    }
     match cli.command.unwrap_or(Command::Suite { out: "elude-out".into(), only: vec![] }) {
         Command::Suite { out, only } => run_suite(&out, &only),
         Command::Run { file, variant, out } => run_file(&file, variant.as_deref(), out),
@@ -163,7 +244,113 @@ fn real_main() -> Result<()> {
             Ok(())
         }
         Command::Accuracy { out } => run_accuracy(&out),
+        Command::Ik { .. } => unreachable!("handled above"),
     }
+}
+
+/// The arguments of `elude ik`.
+struct IkArgs {
+    file: PathBuf,
+    tip: String,
+    root: Option<String>,
+    pose: Vec<f64>,
+    position: Vec<f64>,
+    seed: Vec<f64>,
+    timeout_ms: f64,
+    tolerance: f64,
+    attempts: Option<usize>,
+    rng_seed: u64,
+    package_path: Vec<PathBuf>,
+}
+
+/// `elude ik`: prints the JSON report; `Ok(true)` when solved, `Ok(false)` when not found, `Err` on
+/// bad input.
+fn run_ik(a: &IkArgs) -> Result<bool> {
+    use elude::inverse::ik::{Budget, Ik, IkSettings, mid_range};
+    use elude::inverse::task::{Target, Task};
+    for d in &a.package_path {
+        if !d.is_dir() {
+            bail!("--package-path {}: not a folder", d.display());
+        }
+    }
+    let chain = elude::model::urdf::load_file(&a.file, a.root.as_deref(), Some(&a.tip), &[])?;
+    let n = chain.dof();
+    let (task, target) = match (a.pose.len(), a.position.len()) {
+        (6, 0) => {
+            let p = &a.pose;
+            (
+                Task::Pose,
+                Target {
+                    position: [p[0], p[1], p[2]],
+                    rotation: elude::scalar::rpy_matrix([p[3], p[4], p[5]]),
+                },
+            )
+        }
+        (0, 3) => (Task::Position, Target::at([a.position[0], a.position[1], a.position[2]])),
+        (0, 2) => (Task::Planar, Target::at([a.position[0], a.position[1], 0.0])),
+        (k, 0) => bail!(
+            "--pose has {k} values; give 6: x,y,z [m], roll,pitch,yaw [rad], e.g. --pose 0.4,0,0.5,3.14159,0,0"
+        ),
+        (_, k) => bail!("--position has {k} values; give x,y,z [m] (position task) or x,y [m] (planar task)"),
+    };
+    let seed = if a.seed.is_empty() { mid_range(&chain) } else { a.seed.clone() };
+    if seed.len() != n {
+        bail!(
+            "--seed has {} values; the chain {} -> {} has {n} joints: {}",
+            seed.len(),
+            chain.root_link(),
+            chain.tip_link(),
+            chain.joint_names().join(", ")
+        );
+    }
+    if !(a.timeout_ms.is_finite() && a.timeout_ms > 0.0) {
+        bail!("--timeout-ms {}: give a finite time > 0 [ms], e.g. --timeout-ms 5", a.timeout_ms);
+    }
+    if !(a.tolerance.is_finite() && a.tolerance > 0.0) {
+        bail!("--tolerance {}: give a finite error > 0 [m and rad], e.g. --tolerance 1e-5", a.tolerance);
+    }
+    if a.attempts == Some(0) {
+        bail!("--attempts 0: give at least 1 attempt");
+    }
+    let budget = Budget {
+        attempts: a.attempts.unwrap_or(usize::MAX),
+        time: Some(std::time::Duration::from_secs_f64(a.timeout_ms * 1e-3)),
+    };
+    let settings = IkSettings {
+        tolerance_position: a.tolerance,
+        tolerance_orientation: a.tolerance,
+        budget,
+        rng_seed: a.rng_seed,
+        ..IkSettings::default()
+    };
+    let mut ik = Ik::new(&chain, task, settings)?;
+    let r = ik.solve(&target, &seed)?;
+    /// The printed report, fields in this order.
+    #[derive(serde::Serialize)]
+    struct Report<'a> {
+        status: &'static str,
+        q: &'a [f64],
+        position_error: f64,
+        orientation_error: f64,
+        time_us: f64,
+        attempts: usize,
+        iterations: usize,
+        task: &'static str,
+        joints: Vec<&'a str>,
+    }
+    let json = Report {
+        status: r.status.name(),
+        q: ik.solution(),
+        position_error: r.position_error,
+        orientation_error: r.orientation_error,
+        time_us: r.elapsed.as_secs_f64() * 1e6,
+        attempts: r.attempts,
+        iterations: r.iterations,
+        task: task.name(),
+        joints: chain.joint_names(),
+    };
+    println!("{}", serde_json::to_string_pretty(&json)?);
+    Ok(r.solved())
 }
 
 /// One value of `fk --q`: a number, with spaces allowed around it (`--q "0, 0.1, -0.2"`).
@@ -172,7 +359,18 @@ fn joint_value(s: &str) -> Result<f64, String> {
     t.parse().map_err(|_| {
         format!(
             "'{t}' is not a number; give one joint value per joint [rad or m], comma separated, \
-             e.g. --q \"0, 0.1, -0.2\""
+             e.g. \"0, 0.1, -0.2\""
+        )
+    })
+}
+
+/// One coordinate of `ik --pose` or `--position`: a number, spaces allowed around it.
+fn coordinate(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    t.parse().map_err(|_| {
+        format!(
+            "'{t}' is not a number; give comma separated coordinates: --pose x,y,z,roll,pitch,yaw [m, rad] \
+             or --position x,y,z [m], e.g. --pose \"0.4, 0, 0.5, 3.14159, 0, 0\""
         )
     })
 }
