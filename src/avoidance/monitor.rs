@@ -65,17 +65,27 @@ impl Monitor for Monitors {
     }
 }
 
-/// Every monitor is a clearance check for the IK ([`crate::inverse::ik::Ik::with_clearance`]): its
-/// clearance with the obstacles at `t = 0` (each obstacle's own motion at 0).
+/// The smaller of the clearance to the obstacles and the self-clearance of an observation.
+fn least_clearance(o: Observation) -> Option<f64> {
+    match (o.clearance, o.self_clearance) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, None) => a,
+        (None, b) => b,
+    }
+}
+
+/// Every monitor is a clearance check for the IK ([`crate::inverse::ik::Ik::with_clearance`]): the
+/// smaller of its clearance to the obstacles (at `t = 0`: each obstacle's own motion at 0) and its
+/// self-clearance.
 impl<M: Monitor> crate::inverse::ik::ClearanceCheck for M {
     fn clearance(&mut self, q: &[f64], frames: &[Frame<f64>]) -> Option<f64> {
-        self.observe(0.0, q, frames, &[]).clearance
+        least_clearance(self.observe(0.0, q, frames, &[]))
     }
 }
 
 /// A boxed monitor (e.g. the one a scene builds) is one too.
 impl crate::inverse::ik::ClearanceCheck for Box<dyn Monitor> {
     fn clearance(&mut self, q: &[f64], frames: &[Frame<f64>]) -> Option<f64> {
-        self.observe(0.0, q, frames, &[]).clearance
+        least_clearance(self.observe(0.0, q, frames, &[]))
     }
 }

@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use crate::control::tracker::Trajectory;
 use crate::inverse::solver::Status;
+use crate::runs::scenario::StartSource;
 
 /// What a run achieved, as written to `summary.json`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -76,6 +77,11 @@ pub struct Summary {
     pub time_per_sample_p99_us: f64,
     /// Largest wall time of a sample [µs].
     pub time_per_sample_max_us: f64,
+    /// The start configuration, sample 0 [rad or m].
+    pub q0: Vec<f64>,
+    /// Where the start came from: the scenario's `q0` (`given`) or the IK of the path's first pose
+    /// (`ik`).
+    pub q0_source: StartSource,
 }
 
 /// Samples on which limits acted, per kind.
@@ -94,8 +100,8 @@ pub struct LimitedCounts {
 }
 
 impl Summary {
-    /// Summarises a trajectory.
-    pub fn new(scenario: &str, variant: &str, traj: &Trajectory) -> Self {
+    /// Summarises a trajectory whose start came from `q0_source`.
+    pub fn new(scenario: &str, variant: &str, traj: &Trajectory, q0_source: StartSource) -> Self {
         let solved = &traj.samples[1.min(traj.samples.len())..];
         let reports: Vec<_> = solved.iter().filter_map(|s| s.report).collect();
         let iterations_max = reports.iter().map(|r| r.iterations).max().unwrap_or(0);
@@ -207,6 +213,8 @@ impl Summary {
             velocity_reversals,
             time_per_sample_p99_us: p99,
             time_per_sample_max_us: times.last().copied().unwrap_or(0.0),
+            q0: if traj.samples.is_empty() { vec![] } else { traj.q(0).to_vec() },
+            q0_source,
         }
     }
 

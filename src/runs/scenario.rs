@@ -4,7 +4,8 @@
 //! ```toml
 //! name = "s63_cyclic_free"
 //! dt = 0.001                       # sample period [s]
-//! q0 = [0.0, 0.3, 0.868, 1.646]    # initial configuration [rad]
+//! q0 = [0.0, 0.3, 0.868, 1.646]    # initial configuration [rad]; without it, the start is the IK
+//!                                  # of the path's first pose (see [start])
 //! [robot]
 //! builtin = "planar_4r"            # or: urdf = "robots/arm7.urdf", root = "base", tip = "tool"
 //! [task]
@@ -40,6 +41,12 @@
 //! # motion kinds: static | cosine_blend | waypoints | samples (a sensor replayed from CSV,
 //! # see crate::avoidance::obstacle::motion::SampledMotion; `file` relative to this file's folder)
 //! motion = { kind = "samples", file = "ball.csv", rate_hz = 30, noise = 0.002, seed = 1 }
+//! # [start]                        # only without q0: how the start is solved (crate::inverse::ik)
+//! # rest = [0.0, 0.3, 0.9, 1.6]    # the start is the IK solution nearest this posture (default:
+//! #                                # the middle of the joint ranges)
+//! # attempts = 200                 # IK attempts (the first from rest, the others random)
+//! # clearance = 0.0                # reject starts whose exact clearance to the obstacles is below
+//! #                                # this [m] (default 0: no start inside an obstacle)
 //! [variants.inversion_free]
 //! solver = { rule = "inversion_free" }
 //! ```
@@ -51,7 +58,14 @@
 //! Orientation (pose tasks) is given once: either constant in `task.rpy` (or, without it, the tip
 //! orientation at `q0`) or along the path (`from_rpy`/`to_rpy` on a line, `rpy` on `poses` knots),
 //! never both; an orientation on the path of a `planar` or `position` task is an error. Angles are URDF
-//! roll-pitch-yaw, `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
+//! roll-pitch-yaw, `R = Rz(yaw)·Ry(pitch)·Rx(roll)`. Without `q0`, a pose task needs one of them
+//! (the start is solved for it).
+//!
+//! Without `q0`, the start is the configuration within the joint limits whose tip is on the path's
+//! first point (and orientation, for pose tasks) to 1e-9 m and 1e-9 rad, nearest `[start] rest`
+//! among the solutions of a seeded IK ([`crate::inverse::ik`], an attempt budget: the same start on
+//! every machine); a scenario whose first pose cannot be reached is an error. The run's summary
+//! records the start and where it came from (`q0_source`: `given` or `ik`).
 
 use std::collections::BTreeMap;
 use std::path::{Path as FsPath, PathBuf};
@@ -202,8 +216,10 @@ pub struct Spec {
     pub description: String,
     /// Sample period [s].
     pub dt: f64,
-    /// Initial configuration (sample 0, not solved).
-    pub q0: Vec<f64>,
+    /// Initial configuration (sample 0, not solved); `None`: the IK of the path's first pose.
+    pub q0: Option<Vec<f64>>,
+    /// How the start is solved when `q0` is absent.
+    pub start: Option<StartSpec>,
     /// The robot.
     pub robot: RobotSpec,
     /// The task.
@@ -230,6 +246,28 @@ pub struct Spec {
     /// Figure options.
     #[serde(default)]
     pub figures: FigureSpec,
+}
+
+/// How the start is solved when a scenario has no `q0`.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct StartSpec {
+    /// The start is the IK solution nearest this posture (default: the middle of the joint ranges).
+    pub rest: Option<Vec<f64>>,
+    /// IK attempts (default 200).
+    pub attempts: Option<usize>,
+    /// Smallest exact clearance [m] to the obstacles a start may have (default 0).
+    pub clearance: Option<f64>,
+}
+
+/// Where a run's start came from: a closed set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartSource {
+    /// The scenario's `q0`.
+    Given,
+    /// The IK of the path's first pose.
+    Ik,
 }
 
 /// Which robot.
@@ -464,6 +502,8 @@ pub struct Built {
     pub dt: f64,
     /// Initial configuration.
     pub q0: Vec<f64>,
+    /// Where `q0` came from.
+    pub q0_source: StartSource,
     /// Orientation target for pose tasks.
     pub rotation: Option<Mat3<f64>>,
     /// The obstacles of the scene (for the monitor and the figures).
@@ -577,15 +617,104 @@ impl Scenario {
         Ok(robot.links.iter().map(|l| l.name.clone()).collect())
     }
 
+    /// The start of a scenario without `q0`: the IK of the path's first pose (see the module docs).
+    fn solve_start(
+        &self,
+        chain: &Chain,
+        path: &Path,
+        scene: &crate::avoidance::scene::Scene,
+        self_monitor: Option<&crate::avoidance::self_collision::SelfClearanceMonitor>,
+    ) -> Result<Vec<f64>> {
+        use crate::inverse::ik::{Budget, Ik, IkSettings, Selection, mid_range};
+        let s = &self.spec;
+        let n = chain.dof();
+        let start = s.start.clone().unwrap_or_default();
+        let rest = match start.rest {
+            Some(r) if r.len() != n => {
+                return Err(self.err(format!("start.rest has {} values; the robot has {n} joints", r.len())));
+            }
+            Some(r) => {
+                crate::error::check_finite("start.rest", &r).map_err(|e| self.err(e.to_string()))?;
+                r
+            }
+            None => mid_range(chain),
+        };
+        let attempts = start.attempts.unwrap_or(200);
+        if attempts == 0 {
+            return Err(self.err("start.attempts = 0: give at least 1 attempt"));
+        }
+        let margin = start.clearance.unwrap_or(0.0);
+        if !margin.is_finite() {
+            return Err(self.err(format!("start.clearance = {margin}: give a finite distance [m]")));
+        }
+        let rotation = match (path.rotation(0, s.dt), s.task.rpy) {
+            (Some(r), _) => r,
+            (None, Some(rpy)) => rpy_matrix(rpy),
+            (None, None) if s.task.kind == Task::Pose => {
+                return Err(self.err(
+                    "a pose task without q0 needs its orientation: give task.rpy or an orientation on the path \
+                     (the start is solved for it), or give q0",
+                ));
+            }
+            (None, None) => crate::scalar::IDENTITY,
+        };
+        let target = crate::inverse::task::Target { position: path.position(0, s.dt), rotation };
+        let settings = IkSettings {
+            tolerance_position: 1e-9,
+            tolerance_orientation: 1e-9,
+            budget: Budget::attempts(attempts),
+            ..IkSettings::default()
+        };
+        let mut ik =
+            Ik::new(chain, s.task.kind, settings)?.with_selection(Selection::NearestRest(rest.clone()))?;
+        let mut monitors: Vec<Box<dyn crate::avoidance::monitor::Monitor>> = vec![];
+        if let Some(m) = scene.monitor(chain)? {
+            monitors.push(Box::new(m));
+        }
+        if let Some(m) = self_monitor {
+            monitors.push(Box::new(m.clone()));
+        }
+        if !monitors.is_empty() {
+            ik = ik.with_clearance(Box::new(crate::avoidance::monitor::Monitors(monitors)), margin)?;
+        }
+        let r = ik.solve(&target, &rest).map_err(|e| self.err(format!("the path's first pose: {e}")))?;
+        if !r.solved() {
+            return Err(self.err(format!(
+                "no start: the path's first point {:?} is not reached within the joint limits{} in {} IK attempts \
+                 (closest: {:.3e} m, {:.3e} rad); give q0, or move the path",
+                target.position,
+                if r.rejected > 0 {
+                    format!(
+                        " clear of the obstacles and of itself by {margin} m ({} solutions were closer)",
+                        r.rejected
+                    )
+                } else {
+                    String::new()
+                },
+                r.attempts,
+                r.position_error,
+                r.orientation_error
+            )));
+        }
+        Ok(ik.solution().to_vec())
+    }
+
     /// Builds the problem, settings, path and scene.
     pub fn build(&self) -> Result<Built> {
+        use crate::avoidance::self_collision::{PairFilter, SelfClearanceMonitor, SelfCollision};
         let s = &self.spec;
         let chain = self.chain()?;
         let n = chain.dof();
-        if s.q0.len() != n {
-            return Err(self.err(format!("q0 has {} values; the robot has {n} joints", s.q0.len())));
+        if let Some(q0) = &s.q0 {
+            if q0.len() != n {
+                return Err(self.err(format!("q0 has {} values; the robot has {n} joints", q0.len())));
+            }
+            crate::error::check_finite("q0", q0)?;
+            if s.start.is_some() {
+                return Err(self
+                    .err("give either q0 or [start] (which solves the start when q0 is absent), not both"));
+            }
         }
-        crate::error::check_finite("q0", &s.q0)?;
         let dim = match s.task.kind {
             Task::Planar => 2,
             _ => 3,
@@ -680,6 +809,43 @@ impl Scenario {
                 ));
             }
         }
+        // Files named by obstacle motions are relative to the scenario file's folder.
+        let mut obstacles = s.obstacles.clone();
+        if let Some(dir) = &self.dir {
+            for m in obstacles.iter_mut().filter_map(|o| o.motion.as_mut()) {
+                m.resolve_files(dir);
+            }
+        }
+        let scene = match self.geometry(&chain)? {
+            Some(g) => crate::avoidance::scene::Scene::build_on(&obstacles, &chain, g, s.avoid),
+            None => crate::avoidance::scene::Scene::build(&obstacles, &chain, s.robot.link_radius, s.avoid),
+        }
+        .map_err(|e| self.err(e.to_string()))?;
+        let mut self_filter = None;
+        let mut self_monitor = None;
+        if let Some(sc) = &s.self_collision {
+            let srdf = match &s.robot.srdf {
+                Some(file) => {
+                    let srdf = crate::model::srdf::load_srdf(self.resolve_path(file))?;
+                    let links = self.urdf_links()?;
+                    srdf.check_links(&links.iter().map(String::as_str).collect::<Vec<_>>())?;
+                    Some(srdf)
+                }
+                None => None,
+            };
+            if !sc.weight.is_finite() {
+                return Err(
+                    self.err(format!("self_collision.weight = {}: expected a finite weight", sc.weight))
+                );
+            }
+            let filter = PairFilter::new(srdf.as_ref(), &sc.disabled);
+            self_monitor = Some(SelfClearanceMonitor::new(scene.geometry().clone(), &filter));
+            self_filter = Some(filter);
+        }
+        let (q0, q0_source) = match &s.q0 {
+            Some(q0) => (q0.clone(), StartSource::Given),
+            None => (self.solve_start(&chain, &path, &scene, self_monitor.as_ref())?, StartSource::Ik),
+        };
         let ones = vec![1.0; n];
         let per_joint = |field: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>> {
             let v = v.clone().unwrap_or_else(|| ones.clone());
@@ -697,52 +863,22 @@ impl Scenario {
                     objective.push(*weight, Box::new(MinDisplacement::new(per_joint("mu", mu)?)?))?
                 }
                 TermSpec::Posture { weight, weights, rest } => {
-                    let rest = per_joint("rest", &rest.clone().or_else(|| Some(s.q0.clone())))?;
+                    let rest = per_joint("rest", &rest.clone().or_else(|| Some(q0.clone())))?;
                     objective.push(*weight, Box::new(Posture::new(per_joint("weights", weights)?, rest)?))?
                 }
                 TermSpec::JointLimits { weight, weights } => objective
                     .push(*weight, Box::new(JointLimits::new(&chain, per_joint("weights", weights)?)?))?,
             }
         }
-        // Files named by obstacle motions are relative to the scenario file's folder.
-        let mut obstacles = s.obstacles.clone();
-        if let Some(dir) = &self.dir {
-            for m in obstacles.iter_mut().filter_map(|o| o.motion.as_mut()) {
-                m.resolve_files(dir);
-            }
-        }
-        let scene = match self.geometry(&chain)? {
-            Some(g) => crate::avoidance::scene::Scene::build_on(&obstacles, &chain, g, s.avoid),
-            None => crate::avoidance::scene::Scene::build(&obstacles, &chain, s.robot.link_radius, s.avoid),
-        }
-        .map_err(|e| self.err(e.to_string()))?;
         for term in scene.constraint_terms() {
             objective.push(term.0, term.1)?;
         }
-        let mut self_monitor = None;
-        if let Some(sc) = &s.self_collision {
-            use crate::avoidance::self_collision::{PairFilter, SelfClearanceMonitor, SelfCollision};
-            let srdf = match &s.robot.srdf {
-                Some(file) => {
-                    let srdf = crate::model::srdf::load_srdf(self.resolve_path(file))?;
-                    let links = self.urdf_links()?;
-                    srdf.check_links(&links.iter().map(String::as_str).collect::<Vec<_>>())?;
-                    Some(srdf)
-                }
-                None => None,
-            };
-            if !sc.weight.is_finite() {
-                return Err(
-                    self.err(format!("self_collision.weight = {}: expected a finite weight", sc.weight))
-                );
-            }
-            let filter = PairFilter::new(srdf.as_ref(), &sc.disabled);
+        if let (Some(sc), Some(filter)) = (&s.self_collision, &self_filter) {
             if sc.avoid {
-                let term = SelfCollision::new(scene.geometry(), &filter, sc.margin, sc.penalty)
+                let term = SelfCollision::new(scene.geometry(), filter, sc.margin, sc.penalty)
                     .map_err(|e| self.err(e.to_string()))?;
                 objective.push(sc.weight, Box::new(term))?;
             }
-            self_monitor = Some(SelfClearanceMonitor::new(scene.geometry().clone(), &filter));
         }
         let settings = Settings {
             rule: s.solver.rule,
@@ -765,7 +901,8 @@ impl Scenario {
             settings,
             path,
             dt: s.dt,
-            q0: s.q0.clone(),
+            q0,
+            q0_source,
             rotation: s.task.rpy.map(rpy_matrix),
             scene,
             limits: s.limits.clone(),

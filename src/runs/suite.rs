@@ -1,5 +1,5 @@
 //! Running scenarios, and the built-in reference suite of the paper (embedded, so the main job needs
-//! no file): the nine scenarios of the paper notes on the planar 4R and three 3-D scenarios on `arm7`, each with
+//! no file): the nine scenarios of the paper notes on the planar 4R and the 3-D scenarios on `arm7` and the Panda, each with
 //! its variants.
 
 use crate::control::tracker::{Tracker, Trajectory};
@@ -25,6 +25,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("s3d_sensed_sphere", include_str!("../../scenarios/s3d_sensed_sphere.toml")),
     ("s3d_jump_reach", include_str!("../../scenarios/s3d_jump_reach.toml")),
     ("arm7_pose_sphere", include_str!("../../scenarios/arm7_pose_sphere.toml")),
+    ("arm7_start_ik", include_str!("../../scenarios/arm7_start_ik.toml")),
     ("panda_pose_sphere", include_str!("../../scenarios/panda_pose_sphere.toml")),
     ("arm7_self_sweep", include_str!("../../scenarios/arm7_self_sweep.toml")),
     ("panda_self_sweep", include_str!("../../scenarios/panda_self_sweep.toml")),
@@ -75,6 +76,7 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     if let Some(m) = built.self_monitor {
         monitors.push(Box::new(m));
     }
+    let q0_source = built.q0_source;
     let mut tracker =
         Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?
             .with_limits(&built.limits)?;
@@ -87,7 +89,7 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     let task = tracker.problem().task;
     let trajectory = tracker.run();
     let variant = scenario.variant.clone().unwrap_or_else(|| "base".into());
-    let mut summary = Summary::new(&scenario.name, &variant, &trajectory);
+    let mut summary = Summary::new(&scenario.name, &variant, &trajectory, q0_source);
     if let Some(m) = &names {
         summary.self_clearance_pair = trajectory
             .samples
