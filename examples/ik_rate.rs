@@ -219,6 +219,11 @@ fn run(name: &str, opts: &Options) -> Result<(), Box<dyn std::error::Error>> {
         "tolerance": TOLERANCE,
         "timeout_s": opts.timeout.as_secs_f64(),
         "seed": seed,
+        "lower": ranges.iter().map(|r| r.0).collect::<Vec<_>>(),
+        "upper": ranges.iter().map(|r| r.1).collect::<Vec<_>>(),
+        "continuous": (0..n)
+            .map(|k| chain.actuated_joint(k).kind == elude::model::joint::JointKind::Continuous)
+            .collect::<Vec<_>>(),
         "targets": targets.iter().map(|t| serde_json::json!({
             "position": t.position, "rotation": t.rotation,
         })).collect::<Vec<_>>(),
@@ -369,6 +374,13 @@ fn main() {
             std::process::exit(2);
         }
     };
+    // Times are wall times: the machine's load changes them (and, near the cap, the rates).
+    if let Ok(l) = std::fs::read_to_string("/proc/loadavg") {
+        println!(
+            "load average (1, 5, 15 min) at the start: {}",
+            l.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+        );
+    }
     for a in arms {
         if let Err(e) = run(a, &opts) {
             eprintln!("{a}: {e}");

@@ -59,6 +59,18 @@ def run(spec, urdf, epsilon):
     seed = np.array(spec["seed"], dtype=float)
     if pytracik.get_num_joints(solver) != len(seed):
         sys.exit(f"TRAC-IK sees {pytracik.get_num_joints(solver)} joints, the targets file {len(seed)}")
+    # The binding's URDF reader may get limits wrong (it reads the Panda's as [0, 0]): the URDF's
+    # limits from the targets file replace them; continuous joints keep TRAC-IK's own treatment.
+    lower = np.array(pytracik.get_joint_lower_bounds(solver))
+    upper = np.array(pytracik.get_joint_upper_bounds(solver))
+    bounded = ~np.array(spec["continuous"], dtype=bool)
+    want_lo, want_hi = np.array(spec["lower"]), np.array(spec["upper"])
+    wrong = bounded & ((np.abs(lower - want_lo) > 1e-6) | (np.abs(upper - want_hi) > 1e-6))
+    if wrong.any():
+        lower[wrong], upper[wrong] = want_lo[wrong], want_hi[wrong]
+        pytracik.set_joint_limits(solver, lower, upper)
+        if epsilon == spec["tolerance"]:
+            print(f"  TRAC-IK read the limits of joints {np.flatnonzero(wrong).tolist()} wrong; set to the URDF's", flush=True)
     results = []
     for t in spec["targets"]:
         x, y, z = t["position"]
