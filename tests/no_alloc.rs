@@ -129,7 +129,7 @@ fn ik_allocations() -> (usize, usize) {
     let s = IkSettings { budget: Budget::attempts(30), ..IkSettings::default() };
     let rest = vec![0.1; 7];
     let posture = Objective::new().with(1.0, Posture::new(vec![1.0; 7], rest.clone()).unwrap()).unwrap();
-    let mut solvers = vec![
+    let mut solvers = [
         Ik::new(&chain, Task::Pose, s).unwrap(),
         Ik::new(&chain, Task::Position, s).unwrap().with_selection(Selection::NearestSeed).unwrap(),
         Ik::new(&chain, Task::Pose, s).unwrap().with_selection(Selection::NearestRest(rest)).unwrap(),

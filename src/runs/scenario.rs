@@ -256,7 +256,7 @@ pub struct StartSpec {
     pub rest: Option<Vec<f64>>,
     /// IK attempts (default 200).
     pub attempts: Option<usize>,
-    /// Smallest exact clearance [m] to the obstacles a start may have (default 0).
+    /// Smallest exact clearance \[m\] to the obstacles a start may have (default 0).
     pub clearance: Option<f64>,
 }
 

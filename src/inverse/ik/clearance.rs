@@ -6,7 +6,7 @@
 
 use crate::kinematics::forward::Frame;
 
-/// The clearance [m] of a configuration: the smallest distance between the robot and what it
+/// The clearance \[m\] of a configuration: the smallest distance between the robot and what it
 /// must keep away from (negative: penetration depth).
 pub trait ClearanceCheck: Send + std::fmt::Debug {
     /// The clearance at `q`, whose frames (base frame, see [`crate::kinematics::forward`]) are given;

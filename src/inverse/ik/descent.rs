@@ -2,7 +2,7 @@
 //! configuration, every iterate projected into the joint position limits.
 //!
 //! Residual (base frame, see [`crate::inverse::task`]): `e = x_d ⊖ f(q)`, the position error
-//! `p_d − p` [m] and, for poses, the rotation vector `log(R_d Rᵀ)` [rad] (the robust log map, exact
+//! `p_d − p` \[m\] and, for poses, the rotation vector `log(R_d Rᵀ)` \[rad\] (the robust log map, exact
 //! at π). Its derivative is, to first order in `e`, `−J(q)` with `J` the tip's geometric Jacobian
 //! (rows of the task), computed in place from the frames: column `k` is
 //! `[w_k × (p_tip − o_k); w_k]` for a revolute joint and `[w_k; 0]` for a prismatic one, with
@@ -37,9 +37,9 @@ pub(crate) struct Outcome {
     pub timed_out: bool,
     /// `‖e‖²` at the end.
     pub err2: f64,
-    /// Position error at the end [m].
+    /// Position error at the end \[m\].
     pub position: f64,
-    /// Orientation angle at the end [rad].
+    /// Orientation angle at the end \[rad\].
     pub orientation: f64,
 }
 
@@ -151,7 +151,7 @@ impl Descent {
             for k in 0..j {
                 d -= a[j][k] * a[j][k];
             }
-            if !(d > 0.0) {
+            if d.is_nan() || d <= 0.0 {
                 return false;
             }
             let d = d.sqrt();

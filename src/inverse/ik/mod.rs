@@ -4,12 +4,26 @@
 //! Frames and units: the target is in the base frame (the chain's root link), positions in metres,
 //! angles in radians; `q` has one entry per actuated joint, root first (radians, or metres for
 //! prismatic joints). The errors are those of [`crate::inverse::task`]: the position error
-//! `|p_d − p|` [m] and, for [`Task::Pose`], the angle of `R_d Rᵀ` [rad]; a [`Task::Planar`] target
+//! `|p_d − p|` \[m\] and, for [`Task::Pose`], the angle of `R_d Rᵀ` \[rad\]; a [`Task::Planar`] target
 //! reads `position[0..2]`, a [`Task::Position`] target `position`.
 //!
-//! Method: attempts of a damped Levenberg–Marquardt descent ([`descent`]), the first from the seed
-//! and the others from random configurations within the limits (ChaCha8 seeded by
-//! [`IkSettings::rng_seed`]), each abandoned as soon as it stalls, until the [`Budget`] is spent.
+//! Method: attempts of a damped Levenberg–Marquardt descent, the first from the seed and the others
+//! from random configurations within the limits (ChaCha8 seeded by [`IkSettings::rng_seed`]), each
+//! abandoned as soon as it stalls, until the [`Budget`] is spent. One iteration, with `e` the task
+//! residual (position error and, for poses, the rotation vector `log(R_d Rᵀ)` of the robust log map
+//! of [`crate::inverse::task`], exact at π) and `J` the tip's geometric Jacobian (task rows, in
+//! place from the frames):
+//!
+//! ```text
+//! Δq = Jᵀ (J Jᵀ + λ I)⁻¹ e        λ = μ (‖e‖² + λ̄)        (m × m Cholesky, m ≤ 6)
+//! q' = clamp(q + Δq, limits)       accepted if ‖e(q')‖ < ‖e(q)‖ (μ = 1), else μ ← 10 μ
+//! ```
+//!
+//! The damping (Sugihara 2011) vanishes at a solution (Gauss–Newton's quadratic convergence) and
+//! grows far from it; `λ̄` ([`IkSettings::damping`], 1e-9) is small enough that targets at a
+//! singular configuration (an arm stretched out, a wrist aligned) still converge to 1e-5. An
+//! attempt stalls when [`IkSettings::stall_window`] iterations lower `‖e‖²` by less than the factor
+//! [`IkSettings::stall_ratio`].
 //! Every iterate is clamped into the position limits, so a solution always lies within them;
 //! continuous joints are unbounded during the descent and returned in the representation nearest
 //! the seed (or, with [`Selection::NearestRest`], the rest posture). Among the solutions found,
@@ -193,7 +207,7 @@ impl Ik {
         Ok(self)
     }
 
-    /// Rejects solutions whose clearance (from `check`) is below `margin` [m].
+    /// Rejects solutions whose clearance (from `check`) is below `margin` \[m\].
     pub fn with_clearance(mut self, check: Box<dyn ClearanceCheck>, margin: f64) -> Result<Self> {
         if !margin.is_finite() {
             return Err(Error::parameter("clearance margin", margin, "a finite distance [m]"));
@@ -306,7 +320,7 @@ impl Ik {
                 self.unwind();
                 if let Some((check, margin)) = &mut self.clearance {
                     clearance = check.clearance(&self.q, self.descent.frames());
-                    if clearance.is_some_and(|c| !(c >= *margin)) {
+                    if clearance.is_some_and(|c| c.is_nan() || c < *margin) {
                         rejected += 1;
                         accepted = false;
                     }

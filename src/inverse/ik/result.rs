@@ -31,9 +31,9 @@ impl IkStatus {
 pub struct IkResult {
     /// Solved or not.
     pub status: IkStatus,
-    /// Position error `|p_d − p|` of the returned configuration [m].
+    /// Position error `|p_d − p|` of the returned configuration \[m\].
     pub position_error: f64,
-    /// Orientation error (angle of `R_d Rᵀ`) of the returned configuration [rad]; 0 for position
+    /// Orientation error (angle of `R_d Rᵀ`) of the returned configuration \[rad\]; 0 for position
     /// and planar tasks.
     pub orientation_error: f64,
     /// Attempts made (the first from the seed).
@@ -45,7 +45,7 @@ pub struct IkResult {
     pub solutions: usize,
     /// Of these, how many the clearance check rejected.
     pub rejected: usize,
-    /// The clearance [m] of the returned configuration, when a check is attached and measured it.
+    /// The clearance \[m\] of the returned configuration, when a check is attached and measured it.
     pub clearance: Option<f64>,
     /// Wall time of the solve.
     pub elapsed: Duration,

@@ -33,9 +33,9 @@ impl Budget {
 /// Precision, budget and the parameters of the damped descent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkSettings {
-    /// Largest accepted position error `|p_d − p|` [m].
+    /// Largest accepted position error `|p_d − p|` \[m\].
     pub tolerance_position: f64,
-    /// Largest accepted orientation error, the angle of `R_d Rᵀ` [rad] (pose tasks).
+    /// Largest accepted orientation error, the angle of `R_d Rᵀ` \[rad\] (pose tasks).
     pub tolerance_orientation: f64,
     /// What a solve may spend.
     pub budget: Budget,
@@ -49,7 +49,7 @@ pub struct IkSettings {
     pub stall_window: usize,
     /// See [`IkSettings::stall_window`] (in (0, 1]).
     pub stall_ratio: f64,
-    /// The constant part `λ̄` of the damping `λ = μ (‖e‖² + λ̄)` (Sugihara 2011) [m² or rad²].
+    /// The constant part `λ̄` of the damping `λ = μ (‖e‖² + λ̄)` (Sugihara 2011) \[m² or rad²\].
     pub damping: f64,
 }
 
@@ -109,7 +109,7 @@ impl IkSettings {
 /// With [`Selection::FirstFound`] the solve stops at the first solution; the other choices spend
 /// the whole budget collecting solutions (each attempt after the first starts from a random
 /// configuration, so it may find another branch) and return the best by their criterion.
-/// Distances are Euclidean in joint space [rad or m]; a continuous joint counts the shorter way
+/// Distances are Euclidean in joint space \[rad or m\]; a continuous joint counts the shorter way
 /// round.
 #[derive(Debug, Default)]
 pub enum Selection {
