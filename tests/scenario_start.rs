@@ -131,3 +131,35 @@ fn inconsistent_start_settings_are_errors() {
     let e = err_of(&arm7.replace("[start]\n", "[start]\nclearance = 5.0\n"));
     assert!(e.contains("no start") && e.contains("obstacles"), "{e}");
 }
+
+#[test]
+fn a_start_solved_with_self_collision_keeps_the_arm_clear_of_itself() {
+    use elude::avoidance::monitor::Monitor;
+    let sweep = include_str!("../scenarios/arm7_self_sweep.toml").replace(
+        "q0 = [0.2, -1.2, 0.3, 1.9, 0.3, -1.0, 0.0]",
+        // The folded posture of the file, whose tool is inside the base column.
+        "[start]\nrest = [0.0, -1.4, 0.0, 1.9, 0.0, -1.45, 0.0]",
+    );
+    let file = ScenarioFile::parse(&sweep, "sweep", Some(suite::builtin_dir())).unwrap();
+    let self_clearance = |b: &mut elude::runs::scenario::Built| {
+        let frames = elude::kinematics::forward::frames(&b.problem.chain, &b.q0).unwrap();
+        b.self_monitor.as_mut().unwrap().observe(0.0, &b.q0, &frames, &[]).self_clearance.unwrap()
+    };
+    let mut built = file.resolve(Some("avoid")).unwrap().build().unwrap();
+    assert_eq!(built.q0_source, StartSource::Ik);
+    let c = self_clearance(&mut built);
+    assert!(c >= 0.0, "self-clearance {c} at the start");
+    let tip = tip_pose(&built.problem.chain, &built.q0).unwrap();
+    let from = built.path.position(0, built.dt);
+    assert!((0..3).map(|a| (tip.p[a] - from[a]).powi(2)).sum::<f64>().sqrt() <= 1e-9);
+    // A margin asked of the start is kept.
+    let with_margin = sweep.replace("[start]\n", "[start]\nclearance = 0.03\n");
+    let mut built = ScenarioFile::parse(&with_margin, "sweep", Some(suite::builtin_dir()))
+        .unwrap()
+        .resolve(Some("avoid"))
+        .unwrap()
+        .build()
+        .unwrap();
+    let c = self_clearance(&mut built);
+    assert!(c >= 0.03, "self-clearance {c} at the start");
+}
