@@ -11,6 +11,8 @@
 //!   along the base −z axis (9.81 m/s²): for the planar 4R, whose joints turn about z, the torques are
 //!   then purely inertial, as for an arm moving in a horizontal plane.
 
+use crate::avoidance::clearance::ExactShape;
+use crate::avoidance::obstacle::motion::Pose;
 use crate::avoidance::scene::Scene;
 use crate::control::path::Path;
 use crate::control::tracker::Trajectory;
@@ -55,16 +57,27 @@ pub fn draw(
         Task::Planar => &[(0, 1, "configurations.svg")],
         _ => &[(0, 1, "configurations_xy.svg"), (0, 2, "configurations_xz.svg")],
     };
+    let exact: Vec<Option<ExactShape>> =
+        scene.obstacles().iter().map(|o| o.exact.as_ref().and_then(|e| ExactShape::new(e).ok())).collect();
     let mut figures = vec![];
     for &(a, b, file) in projections {
         let mut arms = vec![];
+        // Per obstacle: the last pose drawn and its outlines (a fixed obstacle is traced once).
+        let mut traced: Vec<Option<(Pose, Vec<Polyline>)>> = vec![None; scene.obstacles().len()];
         let mut k = 0;
         while k <= window {
             forward(chain, traj.q(k), &mut frames);
             let t = k as f64 * dt;
             let mut joints = vec![[0.0, 0.0]];
             joints.extend(frames.iter().map(|f| [f.p[a], f.p[b]]));
-            let obstacles = scene.obstacles().iter().flat_map(|o| outlines(o, t, a, b)).collect();
+            let mut obstacles = vec![];
+            for (i, o) in scene.obstacles().iter().enumerate() {
+                let pose = o.motion.pose(t);
+                let reuse = traced[i].as_ref().filter(|(p, _)| *p == pose).map(|(_, l)| l.clone());
+                let lines = reuse.unwrap_or_else(|| outlines(o, exact[i].as_ref(), &pose, a, b));
+                obstacles.extend(lines.iter().cloned());
+                traced[i] = Some((pose, lines));
+            }
             arms.push(ArmFrame { t, joints, obstacles });
             k += every;
         }
@@ -136,22 +149,25 @@ pub fn draw(
     Ok(figures)
 }
 
-/// The outlines of an obstacle in the plane of base axes `(a, b)` through its centre at time `t`: its
+/// The outlines of an obstacle in the plane of base axes `(a, b)` through its centre at `pose`: its
 /// true shape (when known), then the boundary `h = 0` of each of its constraint sets (the surface
 /// the constrained points keep out of). Each is found along rays from the centre by bisection
 /// (the shapes are star-shaped about their centre).
-fn outlines(o: &crate::avoidance::scene::SceneObstacle, t: f64, a: usize, b: usize) -> Vec<Polyline> {
-    let pose = o.motion.pose(t);
+fn outlines(
+    o: &crate::avoidance::scene::SceneObstacle,
+    exact: Option<&ExactShape>,
+    pose: &Pose,
+    a: usize,
+    b: usize,
+) -> Vec<Polyline> {
+    let pose = *pose;
     let mut out = vec![];
-    if let Some(exact) = o.exact.as_ref().and_then(|e| crate::avoidance::clearance::ExactShape::new(e).ok()) {
+    if let Some(exact) = exact {
         let placement =
             crate::avoidance::clearance::Placement { rotation: pose.rotation, translation: pose.translation };
         out.push(ray_outline(&pose, a, b, |local, rho| {
             let x = pose.to_base(&[local[0] * rho, local[1] * rho, local[2] * rho]);
-            exact.signed_distance(
-                &placement,
-                &crate::avoidance::clearance::Capsule { a: x, b: x, radius: 0.0 },
-            ) > 0.0
+            !exact.contains(&placement, x)
         }));
     }
     let mut seen: Vec<(crate::avoidance::obstacle::superquadric::Superquadric, f64)> = vec![];

@@ -152,6 +152,15 @@ impl TrueShape {
         }
     }
 
+    /// A convex polyhedron's hull as vertices and outward (counter-clockwise seen from outside)
+    /// triangles, in the local frame \[m\]; `None` for the other shapes and for degenerate point sets.
+    pub fn hull(&self) -> Option<(Vec<[f64; 3]>, Vec<[u32; 3]>)> {
+        match self {
+            TrueShape::ConvexPolyhedron { points } => hull_triangles(points),
+            _ => None,
+        }
+    }
+
     /// Checks that every size is positive and finite, and that a polyhedron has at least four points,
     /// all finite, not all coplanar.
     pub fn validate(&self) -> Result<()> {
@@ -310,41 +319,14 @@ impl Hull {
     fn new(points: &[[f64; 3]]) -> Option<Hull> {
         let extent = points.iter().map(|p| norm(sub(*p, points[0]))).fold(0.0, f64::max);
         let tol = 1e-10 * extent.max(f64::MIN_POSITIVE);
-        let n = points.len();
-        let mut planes: Vec<([f64; 3], f64)> = Vec::new();
-        for i in 0..n {
-            for j in i + 1..n {
-                for k in j + 1..n {
-                    let c = cross(sub(points[j], points[i]), sub(points[k], points[i]));
-                    let len = norm(c);
-                    if len <= tol * extent {
-                        continue;
-                    }
-                    let u = [c[0] / len, c[1] / len, c[2] / len];
-                    let o = dot(u, points[i]);
-                    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                        let v = dot(u, *p) - o;
-                        (lo.min(v), hi.max(v))
-                    });
-                    let plane = if hi <= tol {
-                        (u, o)
-                    } else if lo >= -tol {
-                        ([-u[0], -u[1], -u[2]], -o)
-                    } else {
-                        continue;
-                    };
-                    let known = planes
-                        .iter()
-                        .any(|(m, p)| norm(sub(*m, plane.0)) <= 1e-9 && (p - plane.1).abs() <= tol);
-                    if !known {
-                        planes.push(plane);
-                    }
-                }
-            }
-        }
+        // The facet planes: from parry's hull triangles when each is a supporting plane of all the
+        // points; otherwise every supporting plane through three points.
+        let planes =
+            fast_facet_planes(points, extent, tol).unwrap_or_else(|| facet_planes(points, extent, tol));
         if planes.len() < 4 {
             return None;
         }
+        let n = points.len();
         let on = |p: &[f64; 3], (m, o): &([f64; 3], f64)| (dot(*m, *p) - o).abs() <= tol;
         let mut edges = Vec::new();
         for i in 0..n {
@@ -361,6 +343,76 @@ impl Hull {
     fn support(&self, n: [f64; 3]) -> f64 {
         self.points.iter().map(|p| dot(n, *p)).fold(f64::NEG_INFINITY, f64::max)
     }
+}
+
+/// The facet planes of the hull of `points` from parry's hull triangles: `None` when a triangle's
+/// plane is not a supporting plane of all the points (then [`facet_planes`] decides). O(n log n + T·n).
+fn fast_facet_planes(points: &[[f64; 3]], extent: f64, tol: f64) -> Option<Vec<([f64; 3], f64)>> {
+    let (hv, ht) = hull_triangles(points)?;
+    let mut planes = Vec::new();
+    for t in &ht {
+        add_supporting_plane(points, t.map(|i| hv[i as usize]), extent, tol, &mut planes)?;
+    }
+    Some(planes)
+}
+
+/// The facet planes of the hull of `points`: every supporting plane through three of them (O(n⁴)).
+fn facet_planes(points: &[[f64; 3]], extent: f64, tol: f64) -> Vec<([f64; 3], f64)> {
+    let n = points.len();
+    let mut planes = Vec::new();
+    for i in 0..n {
+        for j in i + 1..n {
+            for k in j + 1..n {
+                // A plane cutting through the points is no facet: skip it.
+                let _ =
+                    add_supporting_plane(points, [points[i], points[j], points[k]], extent, tol, &mut planes);
+            }
+        }
+    }
+    planes
+}
+
+/// Adds the plane through `tri` to `planes` when all `points` lie on one side of it (oriented
+/// outwards) and it is not known yet. `None` when the plane cuts through the points; `Some(())`
+/// otherwise (also for a degenerate triangle, which adds nothing).
+fn add_supporting_plane(
+    points: &[[f64; 3]],
+    tri: [[f64; 3]; 3],
+    extent: f64,
+    tol: f64,
+    planes: &mut Vec<([f64; 3], f64)>,
+) -> Option<()> {
+    let c = cross(sub(tri[1], tri[0]), sub(tri[2], tri[0]));
+    let len = norm(c);
+    if len <= tol * extent {
+        return Some(());
+    }
+    let u = [c[0] / len, c[1] / len, c[2] / len];
+    let o = dot(u, tri[0]);
+    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+        let v = dot(u, *p) - o;
+        (lo.min(v), hi.max(v))
+    });
+    let plane = if hi <= tol {
+        (u, o)
+    } else if lo >= -tol {
+        ([-u[0], -u[1], -u[2]], -o)
+    } else {
+        return None;
+    };
+    let known = planes.iter().any(|(m, p)| norm(sub(*m, plane.0)) <= 1e-9 && (p - plane.1).abs() <= tol);
+    if !known {
+        planes.push(plane);
+    }
+    Some(())
+}
+
+/// The convex hull of `points` as vertices and outward triangles (parry3d-f64's `try_convex_hull`);
+/// `None` when it cannot be built (fewer than four points, or all on a plane).
+fn hull_triangles(points: &[[f64; 3]]) -> Option<(Vec<[f64; 3]>, Vec<[u32; 3]>)> {
+    let pts: Vec<Vector> = points.iter().map(|p| vector(*p)).collect();
+    let (hv, ht) = parry3d_f64::transformation::try_convex_hull(&pts).ok()?;
+    (ht.len() >= 4).then(|| (hv.into_iter().map(array).collect(), ht))
 }
 
 impl SupportMap for Hull {
@@ -442,6 +494,21 @@ impl ExactShape {
             _ => self.segment_signed_distance(a, b),
         };
         d - capsule.radius
+    }
+
+    /// Whether the point `p` (base coordinates \[m\]) lies in this shape placed by `placement`
+    /// (boundary included, up to rounding). Cheaper than [`ExactShape::signed_distance`] when only
+    /// the side matters (e.g. to trace an outline).
+    pub fn contains(&self, placement: &Placement, p: [f64; 3]) -> bool {
+        let l = self.to_parry(placement.local_of(p));
+        match &self.inner {
+            Inner::Ball(s) => norm(l) <= s.radius,
+            Inner::Cuboid(s) => s.contains_local_point(vector(l)),
+            Inner::Cylinder(s) => s.contains_local_point(vector(l)),
+            Inner::Cone(s) => s.contains_local_point(vector(l)),
+            Inner::Polyhedron(h) => h.planes.iter().all(|(n, o)| dot(*n, l) <= *o),
+            Inner::Superquadric(s) => s.superquadric().value(&l) <= 0.0,
+        }
     }
 
     /// Signed distance \[m\] between a placed arm body ([`Placed`]) and this shape placed by
@@ -802,4 +869,100 @@ fn closest_on_segment(a: [f64; 3], b: [f64; 3], p: [f64; 3]) -> [f64; 3] {
     }
     let s = (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0);
     add_scaled(a, s, ab)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The facet planes from parry's hull triangles are the supporting planes through three points
+    /// (the brute-force definition), as sets: a cube with points on its faces and edges, a frustum
+    /// with 24 coplanar points per cap, and seeded random clouds.
+    #[test]
+    fn fast_facet_planes_match_the_brute_force_ones() {
+        use rand_chacha::ChaCha8Rng;
+        use rand_chacha::rand_core::{RngCore, SeedableRng};
+        let mut clouds: Vec<Vec<[f64; 3]>> = vec![];
+        let mut cube = vec![];
+        for i in 0..3 {
+            for j in 0..3 {
+                for k in 0..3 {
+                    if (i, j, k) != (1, 1, 1) {
+                        cube.push([i as f64 - 1.0, j as f64 - 1.0, k as f64 - 1.0]);
+                    }
+                }
+            }
+        }
+        clouds.push(cube);
+        let frustum = (0..48)
+            .map(|i| {
+                let (r, z) = if i < 24 { (0.10288, -0.12) } else { (0.01816, 0.12) };
+                let a = (i % 24) as f64 * std::f64::consts::TAU / 24.0;
+                [r * a.cos(), r * a.sin(), z]
+            })
+            .collect();
+        clouds.push(frustum);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        for n in [4, 10, 40] {
+            clouds.push((0..n).map(|_| [u(), 0.3 * u(), 2.0 * u()]).collect());
+        }
+        for (c, points) in clouds.iter().enumerate() {
+            let extent = points.iter().map(|p| norm(sub(*p, points[0]))).fold(0.0, f64::max);
+            let tol = 1e-10 * extent;
+            let fast =
+                fast_facet_planes(points, extent, tol).expect("parry's hull triangles support the cloud");
+            let slow = facet_planes(points, extent, tol);
+            assert_eq!(fast.len(), slow.len(), "cloud {c}");
+            for (n, o) in &fast {
+                assert!(
+                    slow.iter().any(|(m, p)| norm(sub(*m, *n)) <= 1e-9 && (p - o).abs() <= 1e-9),
+                    "cloud {c}: plane {n:?}, {o} not among the brute-force planes"
+                );
+            }
+        }
+    }
+
+    /// `contains` agrees with the sign of the exact signed distance at seeded points around every
+    /// kind of shape, placed off the origin and turned (points within 1e-9 m of the surface skipped).
+    #[test]
+    fn contains_agrees_with_the_signed_distance() {
+        use rand_chacha::ChaCha8Rng;
+        use rand_chacha::rand_core::{RngCore, SeedableRng};
+        let shapes = [
+            TrueShape::Ball { radius: 0.3 },
+            TrueShape::Cuboid { half_extents: [0.3, 0.2, 0.1] },
+            TrueShape::Cylinder { radius: 0.2, half_height: 0.3 },
+            TrueShape::Cone { radius: 0.25, half_height: 0.2 },
+            TrueShape::ConvexPolyhedron {
+                points: vec![
+                    [0.0, 0.0, 0.0],
+                    [0.4, 0.0, 0.0],
+                    [0.0, 0.3, 0.0],
+                    [0.0, 0.0, 0.2],
+                    [0.2, 0.2, 0.2],
+                ],
+            },
+        ];
+        let (s, c) = 0.7f64.sin_cos();
+        let placement = Placement {
+            rotation: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+            translation: [0.5, -0.2, 0.1],
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        let mut checked = [0usize; 2];
+        for shape in &shapes {
+            let exact = ExactShape::new(shape).unwrap();
+            for _ in 0..2000 {
+                let p = [0.5 + 0.7 * u(), -0.2 + 0.7 * u(), 0.1 + 0.7 * u()];
+                let d = exact.signed_distance(&placement, &Capsule { a: p, b: p, radius: 0.0 });
+                if d.abs() > 1e-9 {
+                    assert_eq!(exact.contains(&placement, p), d < 0.0, "{shape:?} at {p:?}: d = {d}");
+                    checked[(d < 0.0) as usize] += 1;
+                }
+            }
+        }
+        assert!(checked[0] > 1000 && checked[1] > 500, "{checked:?}");
+    }
 }
