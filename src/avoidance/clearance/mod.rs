@@ -70,6 +70,9 @@ pub use superquadric::{SuperquadricShape, superquadric_distance};
 /// penetration is always in the plane).
 pub const PLANAR_HALF_HEIGHT: f64 = 10.0;
 
+/// A convex hull as vertices \[m\] and outward triangles (indices into the vertices).
+pub type HullMesh = (Vec<[f64; 3]>, Vec<[u32; 3]>);
+
 /// The true (exact) geometry of an obstacle, in its local frame, centred at the local origin.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TrueShape {
@@ -154,7 +157,7 @@ impl TrueShape {
 
     /// A convex polyhedron's hull as vertices and outward (counter-clockwise seen from outside)
     /// triangles, in the local frame \[m\]; `None` for the other shapes and for degenerate point sets.
-    pub fn hull(&self) -> Option<(Vec<[f64; 3]>, Vec<[u32; 3]>)> {
+    pub fn hull(&self) -> Option<HullMesh> {
         match self {
             TrueShape::ConvexPolyhedron { points } => hull_triangles(points),
             _ => None,
@@ -409,7 +412,7 @@ fn add_supporting_plane(
 
 /// The convex hull of `points` as vertices and outward triangles (parry3d-f64's `try_convex_hull`);
 /// `None` when it cannot be built (fewer than four points, or all on a plane).
-fn hull_triangles(points: &[[f64; 3]]) -> Option<(Vec<[f64; 3]>, Vec<[u32; 3]>)> {
+fn hull_triangles(points: &[[f64; 3]]) -> Option<HullMesh> {
     let pts: Vec<Vector> = points.iter().map(|p| vector(*p)).collect();
     let (hv, ht) = parry3d_f64::transformation::try_convex_hull(&pts).ok()?;
     (ht.len() >= 4).then(|| (hv.into_iter().map(array).collect(), ht))
