@@ -4,15 +4,17 @@
 //! every run's `summary.json`, `trajectory.csv` and figures under `elude-out/<scenario>/<variant>/`.
 
 use std::fs;
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
 
 use elude::runs::report::{Summary, write_csv};
 use elude::runs::scenario::ScenarioFile;
-use elude::runs::suite::{self, RunOutput};
+use elude::runs::suite;
 
 #[derive(Parser)]
 #[command(
@@ -35,6 +37,9 @@ enum Command {
         /// Only these scenarios (comma separated).
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
+        /// Every variant of each scenario (default: the scenario file's `main` variants).
+        #[arg(long)]
+        all: bool,
     },
     /// Run a scenario file (or a built-in scenario by name).
     Run {
@@ -202,8 +207,8 @@ fn real_main() -> Result<()> {
             }
         }
     }
-    match cli.command.unwrap_or(Command::Suite { out: "elude-out".into(), only: vec![] }) {
-        Command::Suite { out, only } => run_suite(&out, &only),
+    match cli.command.unwrap_or(Command::Suite { out: "elude-out".into(), only: vec![], all: false }) {
+        Command::Suite { out, only, all } => run_suite(&out, &only, all),
         Command::Run { file, variant, out } => run_file(&file, variant.as_deref(), out),
         Command::Inspect { file, root, tip, package_path } => {
             let strict = !package_path.is_empty();
@@ -375,7 +380,7 @@ fn coordinate(s: &str) -> Result<f64, String> {
     })
 }
 
-fn run_suite(out: &Path, only: &[String]) -> Result<()> {
+fn run_suite(out: &Path, only: &[String], all: bool) -> Result<()> {
     let files = suite::builtins()?;
     for o in only {
         if !files.iter().any(|f| &f.name == o) {
@@ -385,25 +390,66 @@ fn run_suite(out: &Path, only: &[String]) -> Result<()> {
             );
         }
     }
-    let mut rows = vec![];
+    let mut jobs: Vec<(&ScenarioFile, &str)> = vec![];
     let mut skipped = vec![];
     for file in files.iter().filter(|f| only.is_empty() || only.contains(&f.name)) {
         if let Some(missing) = file.missing_robot() {
             skipped.push(format!("{}: skipped, its robot file {} is absent", file.name, missing.display()));
             continue;
         }
-        for v in file.variant_names() {
-            let dir = out.join(&file.name).join(v);
-            let output = run_one(file, Some(v), &dir)?;
-            rows.push(output.summary);
-        }
+        let variants = if all { file.variant_names() } else { file.main_variants() };
+        jobs.extend(variants.into_iter().map(|v| (file, v)));
     }
+    // Every run in parallel (each is deterministic and independent); results kept in suite order.
+    let progress = progress_bar(jobs.len() as u64);
+    let done: Vec<Result<Done>> = jobs
+        .par_iter()
+        .map(|(file, v)| {
+            progress.set_message(format!("{}/{v}", file.name));
+            let r = run_one(file, Some(v), &out.join(&file.name).join(v));
+            progress.inc(1);
+            r
+        })
+        .collect();
+    progress.finish_and_clear();
+    let done: Vec<Done> = done.into_iter().collect::<Result<_>>()?;
+    for w in done.iter().flat_map(|d| &d.warnings) {
+        eprintln!("warning: {w}");
+    }
+    let rows: Vec<Summary> = done.into_iter().map(|d| d.summary).collect();
     print_table(&rows);
+    print_verdicts(&rows);
     for s in &skipped {
         println!("{s}");
     }
-    println!("outputs under {}/<scenario>/<variant>/", out.display());
+    println!(
+        "\nfigures, trajectory.csv, summary.json and view.html (open in a browser) of each run under {}/<scenario>/<variant>/",
+        out.display()
+    );
     Ok(())
+}
+
+/// A progress bar on stderr when it is a terminal; hidden otherwise.
+fn progress_bar(len: u64) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len);
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} {wide_msg}") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// One verdict line per scenario, in suite order.
+fn print_verdicts(rows: &[Summary]) {
+    println!("\nverdicts:");
+    let mut i = 0;
+    while i < rows.len() {
+        let j = rows[i..].iter().position(|s| s.scenario != rows[i].scenario).map_or(rows.len(), |p| i + p);
+        println!("  {}: {}", rows[i].scenario, elude::runs::verdict::verdict(&rows[i..j]));
+        i = j;
+    }
 }
 
 fn run_accuracy(out: &Path) -> Result<()> {
@@ -437,9 +483,14 @@ fn run_file(file: &str, variant: Option<&str>, out: Option<PathBuf>) -> Result<(
             Some(v) => base.join(v),
             None => base.clone(),
         };
-        rows.push(run_one(&sf, v.as_deref(), &dir)?.summary);
+        let done = run_one(&sf, v.as_deref(), &dir)?;
+        for w in &done.warnings {
+            eprintln!("warning: {w}");
+        }
+        rows.push(done.summary);
     }
     print_table(&rows);
+    print_verdicts(&rows);
     match variants.first() {
         Some(Some(_)) => println!("outputs under {}/<variant>/", base.display()),
         _ => println!("outputs under {}/", base.display()),
@@ -447,7 +498,14 @@ fn run_file(file: &str, variant: Option<&str>, out: Option<PathBuf>) -> Result<(
     Ok(())
 }
 
-fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<RunOutput> {
+/// What one run left once its files are written: its summary and the warnings about it.
+struct Done {
+    summary: Summary,
+    warnings: Vec<String>,
+}
+
+/// Runs one variant and writes its outputs to `dir`; prints nothing (runs go in parallel).
+fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<Done> {
     let scenario = file.resolve(variant)?;
     let output = suite::run(&scenario).with_context(|| format!("running {}", scenario.label()))?;
     fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -458,8 +516,10 @@ fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<Run
     for f in &output.figures {
         fs::write(dir.join(&f.file), &f.svg)?;
     }
+    let label = scenario.label();
     let s = &output.summary;
-    if s.qdot_ratio_max > 1.0 || s.position_limit_violations > 0 {
+    let mut warnings = vec![];
+    if elude::runs::verdict::broke_limits(s) {
         let mut broken = vec![];
         if s.qdot_ratio_max > 1.0 {
             broken.push(format!("joint speeds up to {:.2}× their limit", s.qdot_ratio_max));
@@ -467,46 +527,40 @@ fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<Run
         if s.position_limit_violations > 0 {
             broken.push(format!("{} samples outside a position range", s.position_limit_violations));
         }
-        eprintln!(
-            "warning: {}: the commands broke the joint limits{}: {}",
-            scenario.label(),
+        warnings.push(format!(
+            "{label}: the commands broke the joint limits{}: {}",
             if s.limits_enforced { "" } else { " (limits not enforced)" },
             broken.join(", ")
-        );
+        ));
     }
     if s.ee_error_initial > 1e-6 {
-        eprintln!(
-            "warning: {}: the path starts {:.4} m from the tip at q0; the arm approaches it{}",
-            scenario.label(),
+        warnings.push(format!(
+            "{label}: the path starts {:.4} m from the tip at q0; the arm approaches it{}",
             s.ee_error_initial,
             if s.limits_enforced { " within its limits" } else { " in one sample, unlimited" }
-        );
+        ));
     }
     let obstructed = s.statuses.get("obstructed").copied().unwrap_or(0);
     if obstructed > 0 {
-        eprintln!(
-            "warning: {}: at {obstructed} samples the arm was inside an obstacle's margin and the solve could not converge (status obstructed)",
-            scenario.label()
-        );
+        warnings.push(format!(
+            "{label}: at {obstructed} samples the arm was inside an obstacle's margin and the solve could not converge (status obstructed)"
+        ));
     }
     let lagging = s.statuses.get("lagging").copied().unwrap_or(0);
     let unreachable = s.statuses.get("unreachable").copied().unwrap_or(0);
     if lagging + unreachable > 0 {
-        eprintln!(
-            "warning: {}: the tip lagged behind the path at {lagging} samples and the target was out of reach at {unreachable} (largest error while limited {:.3e} m)",
-            scenario.label(),
+        warnings.push(format!(
+            "{label}: the tip lagged behind the path at {lagging} samples and the target was out of reach at {unreachable} (largest error while limited {:.3e} m)",
             s.task_lag_max
-        );
+        ));
     }
-    if let Some(c) = output.summary.clearance_initial {
-        if c < 0.0 {
-            eprintln!(
-                "warning: {}: the arm already overlaps an obstacle at the start (clearance {c:.4} m)",
-                scenario.label()
-            );
-        }
+    if let Some(c) = s.clearance_initial
+        && c < 0.0
+    {
+        warnings
+            .push(format!("{label}: the arm already overlaps an obstacle at the start (clearance {c:.4} m)"));
     }
-    Ok(output)
+    Ok(Done { summary: output.summary, warnings })
 }
 
 fn opt(v: Option<f64>, prec: usize) -> String {

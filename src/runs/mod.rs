@@ -1,4 +1,5 @@
-//! Runs: scenario files, the suite, the run summary, figures and SVG plots, and the accuracy study.
+//! Runs: scenario files, the suite, the run summary and its verdict in words, figures and SVG plots,
+//! the 3-D view, and the accuracy study.
 
 pub mod accuracy;
 pub mod figures;
@@ -6,3 +7,4 @@ pub mod plot;
 pub mod report;
 pub mod scenario;
 pub mod suite;
+pub mod verdict;

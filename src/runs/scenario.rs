@@ -51,6 +51,9 @@
 //! solver = { rule = "inversion_free" }
 //! ```
 //!
+//! `main = ["avoid", "no_avoid", "fast"]` (top level, beside `name`) lists the variants `elude suite`
+//! runs by default (`elude suite --all` and `elude run` run every variant).
+//!
 //! A variant is a TOML table merged into the base document before it is read: tables merge key by
 //! key, any other value (numbers, strings, arrays such as `objective`) is replaced. Unknown fields are
 //! errors that name the field and list the valid ones. Lengths [m], angles [rad], times [s].
@@ -88,6 +91,8 @@ pub struct ScenarioFile {
     pub name: String,
     base: toml::Table,
     variants: Vec<(String, toml::Table)>,
+    /// The variants `elude suite` runs by default (`main = [...]`; `None`: every variant).
+    main: Option<Vec<String>>,
     dir: Option<PathBuf>,
 }
 
@@ -127,7 +132,34 @@ impl ScenarioFile {
                 });
             }
         };
-        Ok(ScenarioFile { name, base, variants, dir: dir.map(FsPath::to_path_buf) })
+        let main = match base.remove("main") {
+            None => None,
+            Some(toml::Value::Array(list)) => {
+                let mut names = vec![];
+                for v in list {
+                    match v.as_str() {
+                        Some(n) if variants.iter().any(|(k, _)| k == n) => names.push(n.to_string()),
+                        _ => {
+                            return Err(Error::Scenario {
+                                scenario: name,
+                                message: format!(
+                                    "main = [..., {v}, ...]: expected names of variants; valid: {}",
+                                    variants.iter().map(|(k, _)| k.as_str()).collect::<Vec<_>>().join(", ")
+                                ),
+                            });
+                        }
+                    }
+                }
+                Some(names)
+            }
+            Some(other) => {
+                return Err(Error::Scenario {
+                    scenario: name,
+                    message: format!("main = {other}: expected a list of variant names"),
+                });
+            }
+        };
+        Ok(ScenarioFile { name, base, variants, main, dir: dir.map(FsPath::to_path_buf) })
     }
 
     /// Reads a scenario file.
@@ -153,6 +185,15 @@ impl ScenarioFile {
     /// The variant names, in file order (TOML tables keep key order).
     pub fn variant_names(&self) -> Vec<&str> {
         self.variants.iter().map(|(n, _)| n.as_str()).collect()
+    }
+
+    /// The main variants, the ones `elude suite` runs without `--all`: the file's `main` list in
+    /// its order, or every variant when the file has none.
+    pub fn main_variants(&self) -> Vec<&str> {
+        match &self.main {
+            Some(m) => m.iter().map(String::as_str).collect(),
+            None => self.variant_names(),
+        }
     }
 
     /// The scenario with `variant`'s overrides applied (`None`: the base document).
