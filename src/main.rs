@@ -516,6 +516,7 @@ fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<Don
     for f in &output.figures {
         fs::write(dir.join(&f.file), &f.svg)?;
     }
+    fs::write(dir.join("view.html"), &output.view)?;
     let label = scenario.label();
     let s = &output.summary;
     let mut warnings = vec![];

@@ -8,3 +8,4 @@ pub mod report;
 pub mod scenario;
 pub mod suite;
 pub mod verdict;
+pub mod view;

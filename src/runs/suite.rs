@@ -62,10 +62,12 @@ pub struct RunOutput {
     pub trajectory: Trajectory,
     /// Figures.
     pub figures: Vec<Figure>,
+    /// The 3-D view of the run: a self-contained HTML page ([`crate::runs::view`]).
+    pub view: String,
 }
 
 /// Runs a resolved scenario: builds it, tracks its path with the clearance monitor attached, and
-/// draws its figures.
+/// draws its figures and its 3-D view.
 pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     let built = scenario.build()?;
     let mut monitors: Vec<Box<dyn crate::avoidance::monitor::Monitor>> = vec![];
@@ -99,5 +101,6 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput> {
             .map(|(_, pair)| m.pair_name(pair));
     }
     let figures = crate::runs::figures::draw(scenario, &chain, task, &built.scene, &built.path, &trajectory)?;
-    Ok(RunOutput { summary, trajectory, figures })
+    let view = crate::runs::view::view_html(&scenario.label(), &chain, task, &built.scene, &trajectory)?;
+    Ok(RunOutput { summary, trajectory, figures, view })
 }
