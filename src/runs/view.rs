@@ -495,21 +495,29 @@ fn scaled_circle(n: usize, r: f64) -> Vec<[f64; 2]> {
     circle(n).into_iter().map(|p| [r * p[0], r * p[1]]).collect()
 }
 
-/// A closed latitude-longitude mesh through `point(u)` for unit directions `u`.
+/// A closed latitude-longitude mesh through `point(u)` for unit directions `u`: the two poles and
+/// `LAT − 1` rings of `LON` vertices.
 fn star_mesh(point: impl Fn([f64; 3]) -> [f64; 3]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     const LAT: usize = 24;
     const LON: usize = 48;
-    let mut v = vec![];
-    for i in 0..=LAT {
+    let mut v = vec![point([0.0, 0.0, 1.0])];
+    for i in 1..LAT {
         let th = i as f64 / LAT as f64 * std::f64::consts::PI;
         for j in 0..LON {
             let ph = j as f64 / LON as f64 * std::f64::consts::TAU;
             v.push(point([th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()]));
         }
     }
-    let id = |i: usize, j: usize| (i * LON + j % LON) as u32;
+    v.push(point([0.0, 0.0, -1.0]));
+    let (north, south) = (0u32, (v.len() - 1) as u32);
+    // Ring i (1 … LAT − 1), longitude j.
+    let id = |i: usize, j: usize| (1 + (i - 1) * LON + j % LON) as u32;
     let mut f = vec![];
-    for i in 0..LAT {
+    for j in 0..LON {
+        f.push([north, id(1, j), id(1, j + 1)]);
+        f.push([south, id(LAT - 1, j + 1), id(LAT - 1, j)]);
+    }
+    for i in 1..LAT - 1 {
         for j in 0..LON {
             f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
             f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
