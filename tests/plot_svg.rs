@@ -1,6 +1,9 @@
 //! Checks of the SVG figures: well-formed documents, labels present, degenerate inputs.
 
-use elude::runs::plot::{ArmFrame, Polyline, Series, configurations_svg, step_series_svg, time_series_svg};
+use elude::runs::plot::{
+    ArmFrame, Capsule2d, Panel, Polyline, Series, configurations_svg, panels_svg, step_series_svg,
+    time_series_svg,
+};
 
 /// A planar arm with unit-ish links: base, joint origins and tip.
 fn arm(q: &[f64], lengths: &[f64]) -> Vec<[f64; 2]> {
@@ -23,7 +26,7 @@ fn circle(c: [f64; 2], r: f64, n: usize) -> Polyline {
             [c[0] + r * a.cos(), c[1] + r * a.sin()]
         })
         .collect();
-    Polyline { points, closed: true }
+    Polyline { points, closed: true, ..Default::default() }
 }
 
 /// Frames of a 3-link arm sweeping, with an obstacle moving when `moving`.
@@ -37,6 +40,7 @@ fn frames(n: usize, moving: bool) -> Vec<ArmFrame> {
                 t: 0.25 * i as f64,
                 joints: arm(&q, &[0.8, 0.7, 0.5]),
                 obstacles: vec![circle(c, 0.15, 32)],
+                ..Default::default()
             }
         })
         .collect()
@@ -111,7 +115,7 @@ fn moving_obstacle_is_drawn_at_each_time() {
 fn configurations_bounds_include_everything() {
     // An extra curve far away must widen the axes: its coordinates appear among the tick labels.
     let fr = frames(3, false);
-    let far = Polyline { points: vec![[4.0, -3.0], [4.5, -3.0]], closed: false };
+    let far = Polyline { points: vec![[4.0, -3.0], [4.5, -3.0]], ..Default::default() };
     let svg = configurations_svg("bounds", &fr, &[], &[far]).unwrap();
     assert_svg(&svg);
     let labels: Vec<f64> = texts(&svg).iter().filter_map(|s| s.parse().ok()).collect();
@@ -122,17 +126,21 @@ fn configurations_bounds_include_everything() {
 #[test]
 fn configurations_degenerate_inputs() {
     assert_svg(&configurations_svg("empty", &[], &[], &[]).unwrap());
-    let one = ArmFrame { t: 0.0, joints: vec![[0.0, 0.0]], obstacles: vec![] };
+    let one = ArmFrame { t: 0.0, joints: vec![[0.0, 0.0]], ..Default::default() };
     let svg = configurations_svg("one", &[one], &[[0.0, 0.0]], &[]).unwrap();
     assert_svg(&svg);
     assert!(texts(&svg).iter().any(|s| s == "t = 0.00 s"));
     let nan = ArmFrame {
         t: f64::NAN,
         joints: vec![[0.0, 0.0], [f64::NAN, 1.0], [1.0, f64::INFINITY], [1.0, 1.0]],
-        obstacles: vec![Polyline { points: vec![[f64::NAN, 0.0]], closed: true }, Polyline::default()],
+        obstacles: vec![
+            Polyline { points: vec![[f64::NAN, 0.0]], closed: true, dashed: true },
+            Polyline::default(),
+        ],
+        capsules: vec![Capsule2d { a: [f64::NAN, 0.0], b: [1.0, 1.0], radius: 0.1 }],
     };
     assert_svg(&configurations_svg("nan", &[nan.clone(), nan], &[[f64::NAN, 0.0]], &[]).unwrap());
-    let huge = ArmFrame { t: 1.0, joints: vec![[1e300, -1e300], [0.0, 0.0]], obstacles: vec![] };
+    let huge = ArmFrame { t: 1.0, joints: vec![[1e300, -1e300], [0.0, 0.0]], ..Default::default() };
     assert_svg(&configurations_svg("huge", &[huge], &[], &[]).unwrap());
 }
 
@@ -260,4 +268,76 @@ fn write_examples() {
     };
     let svg = step_series_svg("Iterations per sample", "t [s]", "iterations", &[it]).unwrap();
     std::fs::write(dir.join("iterations.svg"), svg).unwrap();
+}
+
+/// Every point of a capsule's outline is at its radius from its segment, and the outline goes round
+/// it (a circle when the ends coincide).
+#[test]
+fn capsule_outline_is_at_the_radius_from_the_segment() {
+    for c in [
+        Capsule2d { a: [0.0, 0.0], b: [1.0, 0.5], radius: 0.1 },
+        Capsule2d { a: [0.3, -0.2], b: [0.3, -0.2], radius: 0.05 },
+        Capsule2d { a: [-1.0, 2.0], b: [-1.0, 1.0], radius: 0.2 },
+    ] {
+        let pts = c.outline(12);
+        assert_eq!(pts.len(), 26);
+        for p in &pts {
+            let (dx, dy) = (c.b[0] - c.a[0], c.b[1] - c.a[1]);
+            let l2 = dx * dx + dy * dy;
+            let s = if l2 > 0.0 {
+                (((p[0] - c.a[0]) * dx + (p[1] - c.a[1]) * dy) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let d = (p[0] - c.a[0] - s * dx).hypot(p[1] - c.a[1] - s * dy);
+            assert!((d - c.radius).abs() < 1e-12, "{c:?}: {p:?} at {d}");
+        }
+        // The signed area (shoelace) is the capsule's area up to the polygon's chords.
+        let area: f64 =
+            pts.iter().zip(pts.iter().cycle().skip(1)).map(|(p, q)| p[0] * q[1] - q[0] * p[1]).sum::<f64>()
+                / 2.0;
+        let len = (c.b[0] - c.a[0]).hypot(c.b[1] - c.a[1]);
+        let exact = std::f64::consts::PI * c.radius * c.radius + 2.0 * c.radius * len;
+        assert!(area.abs() < exact && area.abs() > 0.97 * exact, "{c:?}: {area} vs {exact}");
+    }
+}
+
+/// One panel per curve with its name; a band is a shaded rectangle with its two bounds; bad data
+/// (NaN, infinite bands, no points, no panels) still gives a document.
+#[test]
+fn panels_have_names_and_bands() {
+    let panels: Vec<Panel> = (0..3)
+        .map(|i| Panel {
+            name: format!("joint {i}"),
+            y_label: "q [rad]".into(),
+            points: (0..50).map(|k| [k as f64 * 0.1, (k as f64 * 0.2).sin() * (i + 1) as f64]).collect(),
+            band: (i != 1).then_some((-1.5, 1.5)),
+        })
+        .collect();
+    let svg = panels_svg("joints", "t [s]", &panels).unwrap();
+    assert_svg(&svg);
+    let t = texts(&svg);
+    for i in 0..3 {
+        assert!(t.iter().any(|s| s == &format!("joint {i}")), "{t:?}");
+    }
+    assert_eq!(t.iter().filter(|s| *s == "q [rad]").count(), 3);
+    // Two bands (the middle panel has none): shaded green rectangles.
+    assert_eq!(svg.matches("fill=\"#2CA02C\"").count(), 2);
+    let bad = vec![
+        Panel {
+            name: "nan".into(),
+            points: vec![[0.0, f64::NAN], [1.0, 2.0]],
+            band: Some((f64::NEG_INFINITY, 1.0)),
+            ..Default::default()
+        },
+        Panel { name: "empty".into(), ..Default::default() },
+        Panel {
+            name: "reversed".into(),
+            points: vec![[0.0, 1.0]],
+            band: Some((2.0, -2.0)),
+            ..Default::default()
+        },
+    ];
+    assert_svg(&panels_svg("bad", "t [s]", &bad).unwrap());
+    assert_svg(&panels_svg("none", "t [s]", &[]).unwrap());
 }

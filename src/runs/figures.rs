@@ -1,8 +1,11 @@
 //! The figures of a run, as a reader would compare them with the paper's:
 //!
-//! * `configurations.svg` — successive arm configurations with the obstacles drawn at the matching
-//!   times and the desired path (Figs. 12, 14, 16, 18, 19, 21, 24, 25); 3-D tasks get the projections
-//!   `configurations_xy.svg` and `configurations_xz.svg`;
+//! * `configurations.svg` — successive arm configurations with their link bodies (capsules with
+//!   their radii), the obstacles drawn at the matching times (true shapes solid, constraint
+//!   boundaries, the margins, dashed) and the desired path (Figs. 12, 14, 16, 18, 19, 21, 24, 25);
+//!   3-D tasks get the projections `configurations_xy.svg` and `configurations_xz.svg`;
+//! * `joints.svg` — q(t) of each joint [rad or m] with its position range shaded; `joint_velocities.svg`
+//!   — q̇(t) = (q_k − q_{k−1})/dt with ±v_max shaded: a curve leaving its band broke that limit;
 //! * `iterations.svg` — corrections per sample (Figs. 22–23);
 //! * `ee_error.svg` — end-effector position error over time (Fig. 26), log scale [m];
 //! * `clearance.svg` — exact clearance over time [m], when obstacles are monitored;
@@ -21,7 +24,8 @@ use crate::inverse::task::Task;
 use crate::kinematics::forward::{Frame, forward};
 use crate::model::chain::Chain;
 use crate::runs::plot::{
-    ArmFrame, Polyline, Series, configurations_svg_axes, step_series_svg, time_series_svg,
+    ArmFrame, Capsule2d, Panel, Polyline, Series, configurations_svg_axes, panels_svg, step_series_svg,
+    time_series_svg,
 };
 use crate::runs::scenario::Scenario;
 
@@ -78,7 +82,16 @@ pub fn draw(
                 obstacles.extend(lines.iter().cloned());
                 traced[i] = Some((pose, lines));
             }
-            arms.push(ArmFrame { t, joints, obstacles });
+            let capsules = scene
+                .geometry()
+                .capsules()
+                .iter()
+                .map(|c| {
+                    let (p, q) = c.ends(&frames);
+                    Capsule2d { a: [p[a], p[b]], b: [q[a], q[b]], radius: c.radius }
+                })
+                .collect();
+            arms.push(ArmFrame { t, joints, obstacles, capsules });
             k += every;
         }
         let path_pts: Vec<[f64; 2]> =
@@ -88,6 +101,7 @@ pub fn draw(
         let svg = configurations_svg_axes(&title, &arms, &path_pts, &[], axes)?;
         figures.push(Figure { file: file.into(), svg });
     }
+    figures.extend(joint_figures(&label, chain, traj)?);
     let solved = &traj.samples[1..];
     let series = |name: &str, f: &dyn Fn(&crate::control::tracker::Sample) -> Option<f64>| Series {
         name: name.into(),
@@ -149,6 +163,81 @@ pub fn draw(
     Ok(figures)
 }
 
+/// The largest number of points drawn per curve of the joint figures (min and max kept per bucket).
+const JOINT_POINTS: usize = 2000;
+
+/// `joints.svg` and `joint_velocities.svg`: q(t) and q̇(t) of each joint with the position range and
+/// the velocity limits as bands (beyond which a command broke the limit).
+fn joint_figures(label: &str, chain: &Chain, traj: &Trajectory) -> Result<Vec<Figure>> {
+    let n = traj.n;
+    let k_end = traj.solved();
+    let b = &traj.bounds;
+    let names = chain.joint_names();
+    let prismatic: Vec<bool> = chain.segments().iter().map(|s| s.prismatic).collect();
+    let finite = |lo: f64, hi: f64| (lo.is_finite() && hi.is_finite()).then_some((lo, hi));
+    let mut q_panels = vec![];
+    let mut v_panels = vec![];
+    for i in 0..n {
+        let name = names.get(i).map_or_else(|| format!("joint {}", i + 1), |s| format!("{} ({s})", i + 1));
+        let unit = if prismatic.get(i).copied().unwrap_or(false) { "m" } else { "rad" };
+        let q: Vec<[f64; 2]> = (0..=k_end).map(|k| [traj.samples[k].t, traj.q(k)[i]]).collect();
+        let v: Vec<[f64; 2]> = (1..=k_end).map(|k| [traj.samples[k].t, traj.qd(k, i)]).collect();
+        q_panels.push(Panel {
+            name: name.clone(),
+            y_label: format!("q [{unit}]"),
+            points: decimate(&q, JOINT_POINTS),
+            band: finite(b.lower[i], b.upper[i]),
+        });
+        v_panels.push(Panel {
+            name,
+            y_label: format!("q̇ [{unit}/s]"),
+            points: decimate(&v, JOINT_POINTS),
+            band: finite(-b.velocity[i], b.velocity[i]),
+        });
+    }
+    let enforced = if b.enforce { "enforced" } else { "not enforced: measured only" };
+    Ok(vec![
+        Figure {
+            file: "joints.svg".into(),
+            svg: panels_svg(
+                &format!("{label}: joint positions, position ranges shaded ({enforced})"),
+                "t [s]",
+                &q_panels,
+            )?,
+        },
+        Figure {
+            file: "joint_velocities.svg".into(),
+            svg: panels_svg(
+                &format!("{label}: joint velocities (q_k − q_k−1)/dt, velocity limits shaded ({enforced})"),
+                "t [s]",
+                &v_panels,
+            )?,
+        },
+    ])
+}
+
+/// At most about `max` points of a curve: per bucket of consecutive points, its first point and
+/// its smallest and largest values (in order), so that peaks, and excursions beyond a band, stay.
+fn decimate(points: &[[f64; 2]], max: usize) -> Vec<[f64; 2]> {
+    if points.len() <= max {
+        return points.to_vec();
+    }
+    let per = points.len().div_ceil(max / 3).max(1);
+    let mut out = Vec::with_capacity(max + 2);
+    for chunk in points.chunks(per) {
+        let lo = chunk.iter().enumerate().min_by(|a, b| a.1[1].total_cmp(&b.1[1])).map_or(0, |(i, _)| i);
+        let hi = chunk.iter().enumerate().max_by(|a, b| a.1[1].total_cmp(&b.1[1])).map_or(0, |(i, _)| i);
+        let mut keep = vec![0, lo, hi];
+        keep.sort_unstable();
+        keep.dedup();
+        out.extend(keep.into_iter().map(|i| chunk[i]));
+    }
+    if out.last() != points.last() {
+        out.extend(points.last().copied());
+    }
+    out
+}
+
 /// The outlines of an obstacle in the plane of base axes `(a, b)` through its centre at `pose`: its
 /// true shape (when known), then the boundary `h = 0` of each of its constraint sets (the surface
 /// the constrained points keep out of). Each is found along rays from the centre by bisection
@@ -177,9 +266,10 @@ fn outlines(
             continue;
         }
         seen.push((shape, level));
-        out.push(ray_outline(&pose, a, b, |local, rho| {
+        let boundary = ray_outline(&pose, a, b, |local, rho| {
             shape.value(&[local[0] * rho, local[1] * rho, local[2] * rho]) > level
-        }));
+        });
+        out.push(Polyline { dashed: true, ..boundary });
     }
     if out.is_empty() {
         let shape = o.shape;
@@ -222,5 +312,5 @@ fn ray_outline(
         let rho = 0.5 * (lo + hi);
         points.push([pose.translation[a] + rho * dir[a], pose.translation[b] + rho * dir[b]]);
     }
-    Polyline { points, closed: true }
+    Polyline { points, closed: true, dashed: false }
 }

@@ -10,14 +10,17 @@
 //! * [`configurations_svg`] — *successive configurations* (the paper's Figs. 12, 14, 16, 18, 19, 21,
 //!   24 and 25). Equal-aspect axes in metres (`x [m]`, `y [m]`), the desired path as a black line,
 //!   each arm configuration as a polyline from the base through every joint origin to the tip with a
-//!   dot at each joint, the colour going from blue (first time) to red (last time) and the opacity
+//!   dot at each joint and its link bodies (capsules with their radii) lightly shaded, the colour going from blue (first time) to red (last time) and the opacity
 //!   increasing with time. An obstacle outline that moves is drawn at each time in the hue of the arm
 //!   configuration of that time (so a moving obstacle appears several times); an outline that is the
-//!   same at every time is drawn once, in grey. A side panel lists the times
+//!   same at every time is drawn once, in grey; true shapes are solid lines, constraint boundaries
+//!   (the margins) dashed. A side panel explains the styles and lists the times
 //!   (e.g. `t = 0.00 … 3.00 s, every 0.25 s`) with their colours.
 //! * [`time_series_svg`] — one or more curves against time: joint torques (Figs. 13, 15, 17,
 //!   `torque [N·m]`), end-effector error (Fig. 26, `error [m]`, usually with a logarithmic y axis),
 //!   clearance (`clearance [m]`)… The axis labels are given by the caller and should carry the unit.
+//! * [`panels_svg`] — one panel per curve, stacked over a common time axis, each with its allowed
+//!   range shaded (joint positions with their ranges, joint velocities with their limits).
 //! * [`step_series_svg`] — integer-valued data per sample, such as the number of iterations of the
 //!   inverse geometric model at each point of the path (Figs. 22, 23, `iterations`), drawn as a
 //!   staircase with a dot at each sample, the y axis including zero.
@@ -71,6 +74,37 @@ pub struct Polyline {
     pub points: Vec<[f64; 2]>,
     /// Whether the last vertex joins the first (an outline).
     pub closed: bool,
+    /// Drawn dashed (a constraint boundary, where the true shape is solid).
+    pub dashed: bool,
+}
+
+/// A capsule in the plane: the segment `a`–`b` dilated by `radius` (an arm link's body seen along an
+/// axis; the orthogonal projection of a 3-D capsule is this, exactly), in metres.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Capsule2d {
+    /// First end.
+    pub a: [f64; 2],
+    /// Second end.
+    pub b: [f64; 2],
+    /// Radius.
+    pub radius: f64,
+}
+
+impl Capsule2d {
+    /// The outline: a half circle round each end joined by the two sides (a circle when `a = b`).
+    pub fn outline(&self, per_half: usize) -> Vec<[f64; 2]> {
+        let (dx, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
+        let len = dx.hypot(dy);
+        let start = if len > 0.0 { dy.atan2(dx) - std::f64::consts::FRAC_PI_2 } else { 0.0 };
+        let mut pts = Vec::with_capacity(2 * per_half + 2);
+        for (centre, offset) in [(self.b, 0.0), (self.a, std::f64::consts::PI)] {
+            for i in 0..=per_half {
+                let th = start + offset + std::f64::consts::PI * i as f64 / per_half as f64;
+                pts.push([centre[0] + self.radius * th.cos(), centre[1] + self.radius * th.sin()]);
+            }
+        }
+        pts
+    }
 }
 
 /// One arm configuration at one time, with the obstacle outlines at that time.
@@ -82,6 +116,8 @@ pub struct ArmFrame {
     pub joints: Vec<[f64; 2]>,
     /// The obstacle outlines at time `t`, in metres.
     pub obstacles: Vec<Polyline>,
+    /// The arm's bodies (link capsules with their radii), shaded lightly in the frame's colour.
+    pub capsules: Vec<Capsule2d>,
 }
 
 /// A named curve of `(x, y)` points.
@@ -289,6 +325,16 @@ pub fn configurations_svg_axes(
     for p in all_points.filter_map(point) {
         b.add(p);
     }
+    for c in frames.iter().flat_map(|f| &f.capsules) {
+        for p in [c.a, c.b] {
+            if let Some((x, y)) = point(&p)
+                && drawable(c.radius)
+            {
+                b.add((x - c.radius, y - c.radius));
+                b.add((x + c.radius, y + c.radius));
+            }
+        }
+    }
     if b.is_empty() {
         b = Bounds { x: (-1.0, 1.0), y: (-1.0, 1.0) };
     }
@@ -369,6 +415,27 @@ pub fn configurations_svg_axes(
             chart.draw_series(LineSeries::new(run, BLACK.stroke_width(2))).map_err(figure_error)?;
         }
 
+        // The arm's bodies: each capsule shaded lightly, outlined thinly, in the frame's colour.
+        for (i, f) in frames.iter().enumerate() {
+            let (color, alpha) = time_color(i, frames.len());
+            for c in &f.capsules {
+                let pts: Vec<(f64, f64)> = c.outline(12).iter().filter_map(point).collect();
+                if pts.len() >= 3 && drawable(c.radius) && c.radius > 0.0 {
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(
+                            pts.clone(),
+                            color.mix(0.07 * alpha).filled(),
+                        )))
+                        .map_err(figure_error)?;
+                    let mut ring = pts;
+                    ring.push(ring[0]);
+                    chart
+                        .draw_series(LineSeries::new(ring, color.mix(0.35 * alpha).stroke_width(1)))
+                        .map_err(figure_error)?;
+                }
+            }
+        }
+
         // Arm configurations.
         for (i, f) in frames.iter().enumerate() {
             let (color, alpha) = time_color(i, frames.len());
@@ -387,7 +454,13 @@ pub fn configurations_svg_axes(
             }
         }
 
-        draw_panel(&panel, frames, !path.is_empty())?;
+        let key = Key {
+            path: !path.is_empty(),
+            capsules: frames.iter().any(|f| !f.capsules.is_empty()),
+            solid: frames.iter().any(|f| f.obstacles.iter().any(|o| !o.dashed)),
+            dashed: frames.iter().any(|f| f.obstacles.iter().any(|o| o.dashed)),
+        };
+        draw_panel(&panel, frames, key)?;
         root.present().map_err(figure_error)?;
     }
     Ok(svg)
@@ -402,23 +475,42 @@ fn draw_outline<DB: DrawingBackend>(
 ) -> Result<()> {
     if o.closed {
         let pts: Vec<(f64, f64)> = o.points.iter().filter_map(point).collect();
+        let fill = if o.dashed { 0.04 } else { 0.12 };
         if pts.len() >= 3 {
             chart
-                .draw_series(std::iter::once(Polygon::new(pts, color.mix(0.12 * alpha).filled())))
+                .draw_series(std::iter::once(Polygon::new(pts, color.mix(fill * alpha).filled())))
                 .map_err(figure_error)?;
         }
     }
     for run in outline_runs(o) {
-        chart.draw_series(LineSeries::new(run, color.mix(alpha).stroke_width(2))).map_err(figure_error)?;
+        if o.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(run, 7, 5, color.mix(alpha).stroke_width(2)))
+                .map_err(figure_error)?;
+        } else {
+            chart
+                .draw_series(LineSeries::new(run, color.mix(alpha).stroke_width(2)))
+                .map_err(figure_error)?;
+        }
     }
     Ok(())
 }
 
-/// Draws the side panel of the configuration figure: the times and their colours.
+/// What the side panel explains besides the times.
+#[derive(Debug, Clone, Copy)]
+struct Key {
+    path: bool,
+    capsules: bool,
+    solid: bool,
+    dashed: bool,
+}
+
+/// Draws the side panel of the configuration figure: what the line styles mean, the times and their
+/// colours.
 fn draw_panel<DB: DrawingBackend>(
     panel: &DrawingArea<DB, Shift>,
     frames: &[ArmFrame],
-    path: bool,
+    key: Key,
 ) -> Result<()> {
     let small = ("sans-serif", 14).into_font();
     let mut y = 60;
@@ -430,9 +522,33 @@ fn draw_panel<DB: DrawingBackend>(
         y += line;
     }
     y += 8;
-    if path {
+    if key.path {
         panel.draw(&PathElement::new(vec![(10, y), (40, y)], BLACK.stroke_width(2))).map_err(figure_error)?;
         panel.draw(&Text::new("desired path", (48, y - 7), small.clone())).map_err(figure_error)?;
+        y += line;
+    }
+    let grey = RGBColor(90, 90, 90);
+    if key.solid {
+        panel.draw(&PathElement::new(vec![(10, y), (40, y)], grey.stroke_width(2))).map_err(figure_error)?;
+        panel.draw(&Text::new("obstacle (true shape)", (48, y - 7), small.clone())).map_err(figure_error)?;
+        y += line;
+    }
+    if key.dashed {
+        for x in [10, 22, 34] {
+            panel
+                .draw(&PathElement::new(vec![(x, y), (x + 7, y)], grey.stroke_width(2)))
+                .map_err(figure_error)?;
+        }
+        panel
+            .draw(&Text::new("constraint boundary (margin)", (48, y - 7), small.clone()))
+            .map_err(figure_error)?;
+        y += line;
+    }
+    if key.capsules {
+        panel
+            .draw(&Rectangle::new([(10, y - 5), (40, y + 5)], RGBColor(60, 60, 200).mix(0.15).filled()))
+            .map_err(figure_error)?;
+        panel.draw(&Text::new("link bodies (radius)", (48, y - 7), small.clone())).map_err(figure_error)?;
         y += line;
     }
     let indices = panel_indices(frames.len());
@@ -451,6 +567,118 @@ fn draw_panel<DB: DrawingBackend>(
         panel.draw(&Text::new(note, (8, y), small.clone())).map_err(figure_error)?;
     }
     Ok(())
+}
+
+/// One panel of [`panels_svg`]: a curve against time with an optional band of allowed values.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Panel {
+    /// The panel's name, written in its top left corner (e.g. `1 (shoulder)`).
+    pub name: String,
+    /// The y axis label with its unit, e.g. `q [rad]`.
+    pub y_label: String,
+    /// The curve's points `(t, y)`, in order of t.
+    pub points: Vec<[f64; 2]>,
+    /// The allowed range `(lo, hi)`: shaded green, its bounds drawn as red dashed lines.
+    pub band: Option<(f64, f64)>,
+}
+
+/// Height in pixels of one panel of [`panels_svg`].
+const PANEL_HEIGHT: u32 = 150;
+
+/// Panels stacked vertically with a common x axis (e.g. each joint's position over time with its
+/// range as a band). Each panel's y range covers its curve and its band, padded by 8 %; a panel
+/// without drawable data spans its band or `[0, 1]`. A point outside the band is a broken limit, and
+/// shows as the curve leaving the shaded region.
+///
+/// # Errors
+///
+/// [`Error::Parameter`] named `figure` if the drawing backend fails.
+pub fn panels_svg(title: &str, x_label: &str, panels: &[Panel]) -> Result<String> {
+    let n = panels.len().max(1) as u32;
+    let size = (SERIES_SIZE.0, 50 + n * PANEL_HEIGHT + 30);
+    let mut x = Bounds::empty();
+    for p in panels.iter().flat_map(|p| p.points.iter()).filter_map(point) {
+        x.add(p);
+    }
+    let (x0, x1) = if x.is_empty() { (0.0, 1.0) } else { widen(x.x.0, x.x.1) };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(figure_error)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(figure_error)?;
+        let (body, foot) = root.split_vertically(n * PANEL_HEIGHT);
+        let areas = body.split_evenly((n as usize, 1));
+        let green = RGBColor(44, 160, 44);
+        let red = RGBColor(214, 39, 40);
+        for (panel, area) in panels.iter().zip(&areas) {
+            let pts: Vec<(f64, f64)> = panel.points.iter().filter_map(point).collect();
+            let mut y = Bounds::empty();
+            for &(px, py) in &pts {
+                y.add((px, py));
+            }
+            let band = panel.band.filter(|(lo, hi)| drawable(*lo) && drawable(*hi) && lo <= hi);
+            if let Some((lo, hi)) = band {
+                y.add((x0, lo));
+                y.add((x0, hi));
+            }
+            let (lo, hi) = if y.is_empty() { (0.0, 1.0) } else { widen(y.y.0, y.y.1) };
+            let pad = 0.08 * (hi - lo);
+            let mut chart = ChartBuilder::on(area)
+                .margin_left(14)
+                .margin_right(14)
+                .margin_top(6)
+                .margin_bottom(4)
+                .x_label_area_size(22)
+                .y_label_area_size(76)
+                .build_cartesian_2d(x0..x1, lo - pad..hi + pad)
+                .map_err(figure_error)?;
+            let span = hi - lo + 2.0 * pad;
+            let y_fmt = |v: &f64| format_linear(*v, span);
+            let x_fmt = |v: &f64| format_linear(*v, x1 - x0);
+            chart
+                .configure_mesh()
+                .y_desc(panel.y_label.as_str())
+                .axis_desc_style(("sans-serif", 14))
+                .label_style(("sans-serif", 12))
+                .x_label_formatter(&x_fmt)
+                .y_label_formatter(&y_fmt)
+                .y_labels(5)
+                .light_line_style(BLACK.mix(0.03))
+                .bold_line_style(BLACK.mix(0.1))
+                .draw()
+                .map_err(figure_error)?;
+            if let Some((blo, bhi)) = band {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x0, blo), (x1, bhi)],
+                        green.mix(0.12).filled(),
+                    )))
+                    .map_err(figure_error)?;
+                for v in [blo, bhi] {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            vec![(x0, v), (x1, v)],
+                            6,
+                            4,
+                            red.mix(0.8).stroke_width(1),
+                        ))
+                        .map_err(figure_error)?;
+                }
+            }
+            for run in runs(panel.points.iter().map(point)) {
+                let (r, g, b) = PALETTE[0];
+                chart
+                    .draw_series(LineSeries::new(run, RGBColor(r, g, b).stroke_width(2)))
+                    .map_err(figure_error)?;
+            }
+            area.draw(&Text::new(panel.name.clone(), (100, 10), ("sans-serif", 13).into_font()))
+                .map_err(figure_error)?;
+        }
+        foot.draw(&Text::new(x_label.to_string(), ((size.0 / 2) as i32, 4), ("sans-serif", 14).into_font()))
+            .map_err(figure_error)?;
+        root.present().map_err(figure_error)?;
+    }
+    Ok(svg)
 }
 
 /// How a time series is drawn.

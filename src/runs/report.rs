@@ -227,8 +227,10 @@ impl Summary {
 /// Writes `trajectory.csv`: header
 /// `k,t,q1..qn,qd1..qdn,xd…,x…,iterations,initial_residual,residual,status,limited,faults,clearance,self_clearance`.
 /// `qd` are the joint velocities `(q_k − q_{k−1})/dt`; the coordinate columns are `xd_x,xd_y[,xd_z]`
-/// and `x_x,…` for positions, followed for pose tasks by the rotation vector `xd_rx,xd_ry,xd_rz`
-/// (`x_rx…`) [rad], made continuous along the run (see [`crate::inverse::task::continuous_rotation_vector`]);
+/// and `x_x,…` for positions \[m\], followed for pose tasks by the orientation as a rotation vector
+/// `θ·u` (axis `u` times angle `θ`, in the base frame) `xd_rotvec_x,xd_rotvec_y,xd_rotvec_z`
+/// (`x_rotvec_…`) \[rad\], made continuous along the run (see
+/// [`crate::inverse::task::continuous_rotation_vector`]);
 /// `initial_residual`: `‖ε‖₂` at the warm start; `limited`: the limits that acted, joined by `+`
 /// (`position`, `velocity`, `acceleration`, `scaled`; empty when none); `faults`: input faults
 /// (`target_refused`, `obstacle_stale`, `collision`, `self_collision`); `clearance` and
@@ -239,7 +241,7 @@ pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()>
     let mut header = vec!["k".to_string(), "t".to_string()];
     header.extend((1..=n).map(|i| format!("q{i}")));
     header.extend((1..=n).map(|i| format!("qd{i}")));
-    let names = ["x", "y", "z", "rx", "ry", "rz"];
+    let names = ["x", "y", "z", "rotvec_x", "rotvec_y", "rotvec_z"];
     let coords: &[&str] = if m == 2 { &names[..2] } else { &names[..m] };
     header.extend(coords.iter().map(|c| format!("xd_{c}")));
     header.extend(coords.iter().map(|c| format!("x_{c}")));
@@ -321,5 +323,36 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A pose task's CSV names its orientation columns as rotation-vector components, and their values
+    /// are the rotation vector of the reached orientation (norm = the rotation angle, at most π
+    /// before the continuity unwrapping lets it grow).
+    #[test]
+    fn pose_csv_labels_the_orientation_columns() {
+        let scenario =
+            crate::runs::suite::builtin("arm7_pose_sphere").unwrap().resolve(Some("avoid")).unwrap();
+        let traj = crate::runs::suite::run(&scenario).unwrap().trajectory;
+        let mut out = Vec::new();
+        write_csv(&traj, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        for prefix in ["xd", "x"] {
+            for c in ["x", "y", "z", "rotvec_x", "rotvec_y", "rotvec_z"] {
+                assert!(header.contains(&format!("{prefix}_{c}").as_str()), "{prefix}_{c} in {header:?}");
+            }
+        }
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let row: Vec<f64> = text
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .take(col("x_rotvec_z") + 1)
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let angle = (0..3).map(|i| row[col("x_rotvec_x") + i].powi(2)).sum::<f64>().sqrt();
+        // arm7_pose_sphere's tool points down: rpy = [π, 0, π] is a rotation by π.
+        assert!((angle - std::f64::consts::PI).abs() < 1e-6, "{angle}");
     }
 }
