@@ -125,7 +125,7 @@ pub fn rpy_matrix(rpy: [f64; 3]) -> Mat3<f64> {
     ]
 }
 
-/// Rotation by `angle` [rad] about the unit `axis` (Rodrigues): `R = I + sin θ [a]× + (1 − cos θ) [a]×²`.
+/// Rotation by `angle` \[rad\] about the unit `axis` (Rodrigues): `R = I + sin θ [a]× + (1 − cos θ) [a]×²`.
 #[inline(always)]
 pub fn axis_angle<T: Scalar>(axis: &Vec3<f64>, angle: T) -> Mat3<T> {
     let (s, co) = angle.sin_cos();

@@ -47,20 +47,20 @@ impl Geometry {
 pub enum Anchor {
     /// From joint origin `p_k` to `p_{k+1}` (link `k` of the segment model).
     Segment(usize),
-    /// Ends fixed in frame `frame` (local coordinates [m]).
+    /// Ends fixed in frame `frame` (local coordinates \[m\]).
     Attached {
         /// The frame they move with.
         frame: usize,
-        /// First end, local [m].
+        /// First end, local \[m\].
         a: Vec3<f64>,
-        /// Second end, local [m].
+        /// Second end, local \[m\].
         b: Vec3<f64>,
     },
-    /// Ends fixed in the base frame [m].
+    /// Ends fixed in the base frame \[m\].
     Fixed {
-        /// First end [m].
+        /// First end \[m\].
         a: Vec3<f64>,
-        /// Second end [m].
+        /// Second end \[m\].
         b: Vec3<f64>,
     },
 }
@@ -70,7 +70,7 @@ pub enum Anchor {
 pub struct ArmCapsule {
     /// Where its ends are.
     pub anchor: Anchor,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
     /// The part it belongs to (`0` base, `k + 1` moved by actuated joint `k`).
     pub part: usize,
@@ -143,13 +143,13 @@ pub enum BodyKind {
 /// A body placed in the base frame, ready for an exact distance query.
 #[derive(Debug, Clone, Copy)]
 pub enum Placed<'a> {
-    /// A capsule (a sphere when `a = b`) [m].
+    /// A capsule (a sphere when `a = b`) \[m\].
     Capsule {
-        /// First end [m].
+        /// First end \[m\].
         a: Vec3<f64>,
-        /// Second end [m].
+        /// Second end \[m\].
         b: Vec3<f64>,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// A box, cylinder or mesh hull placed by `pose` (shape → base).
@@ -186,7 +186,7 @@ impl Default for ArmGeometry {
 }
 
 impl ArmGeometry {
-    /// The segment model: link `k` from `p_k` to `p_{k+1}` with radius `radii[k]` [m]
+    /// The segment model: link `k` from `p_k` to `p_{k+1}` with radius `radii[k]` \[m\]
     /// (`radii.len()` links).
     pub fn segments(chain: &Chain, radii: &[f64]) -> Self {
         let n = radii.len();

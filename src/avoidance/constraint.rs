@@ -1,7 +1,7 @@
 //! Anti-collision constraints `hᵢ(q) ≤ 0` as objective terms `α Σᵢ p(hᵢ(q))` (paper sections 4, 6).
 //!
 //! Links are the segments `[M₁M₂]` between consecutive joint origins (the last one ends at the tip),
-//! see [`crate::kinematics::forward`]; link `k` has capsule radius `r_b,k` [m]. Points are in the base frame,
+//! see [`crate::kinematics::forward`]; link `k` has capsule radius `r_b,k` \[m\]. Points are in the base frame,
 //! obstacle surface functions `S` in the obstacle frame (`x_local = Rᵀ(x − t)` with the obstacle pose at
 //! the sample time). Three constructions:
 //!
@@ -14,9 +14,9 @@
 //!
 //! Margins ([`MarginMode`]):
 //! * `paper` (eq. 37): `h = −S(X) + d_s²`. For circles and spheres elude uses the paper's own surface
-//!   function `S = |X − c|² − r₀²` [m²] (eq. 56, i.e. r₀² times the normalised form), so the margin
+//!   function `S = |X − c|² − r₀²` \[m²\] (eq. 56, i.e. r₀² times the normalised form), so the margin
 //!   keeps `|X − c| ≥ √(r₀² + d_s²)` exactly as eq. 57; for the other (dimensionless) superquadrics
-//!   `d_s²` [m²] only shifts the level set (about 1 mm for the paper's rectangle). It guarantees
+//!   `d_s²` \[m²\] only shifts the level set (about 1 mm for the paper's rectangle). It guarantees
 //!   nothing in metres.
 //! * `inflate`: the semi-axes grow by `d_s` and `h = −S_inflated(X)`. For a circle or sphere this is the
 //!   exact offset surface (points outside keep a distance ≥ d_s); for other shapes it is close to, but
@@ -70,7 +70,7 @@ pub enum MarginMode {
 }
 
 impl MarginMode {
-    /// The surface function and constant shift a constraint uses for `shape` with margin `margin` [m]:
+    /// The surface function and constant shift a constraint uses for `shape` with margin `margin` \[m\]:
     /// `h ∝ shift − S_used(X)` (up to a positive factor: r₀² for circles and spheres in the paper
     /// margin, see [`ObstacleConstraint`]). `exact` is the obstacle's true shape (used by
     /// [`MarginMode::Guaranteed`] only; `None` encloses the offset of the superquadric itself).
@@ -123,7 +123,7 @@ pub struct ObstacleConstraint {
     shift: f64,
     /// Factor on `S`: r₀² for circles and spheres in the paper margin (eq. 56), 1 otherwise.
     s_scale: f64,
-    /// The exact clearance [m] of the link capsules that the satisfied constraints claim to keep.
+    /// The exact clearance \[m\] of the link capsules that the satisfied constraints claim to keep.
     promise: f64,
     penalty: Penalty,
     motion: Arc<dyn Motion>,
@@ -142,7 +142,7 @@ pub struct ObstacleConstraint {
 }
 
 impl ObstacleConstraint {
-    /// Builds the constraint set. `radii[k]` is link `k`'s capsule radius [m] (used by the Euclidean
+    /// Builds the constraint set. `radii[k]` is link `k`'s capsule radius \[m\] (used by the Euclidean
     /// construction); `dof` bounds the link indices. `exact` is the obstacle's true shape, used by
     /// [`MarginMode::Guaranteed`] (`None`: the superquadric itself). Checks the shape, the margin, the
     /// penalty and that the construction suits the shape.
@@ -323,7 +323,7 @@ impl ObstacleConstraint {
         &self.pose
     }
 
-    /// The exact capsule clearance [m] this constraint set claims to keep when all its constraints
+    /// The exact capsule clearance \[m\] this constraint set claims to keep when all its constraints
     /// hold: `d_s` for the Euclidean construction, `d_s − r_b` (largest radius of its links) for the
     /// skeleton constructions — with `√(r₀² + d_s²) − r₀` in place of `d_s` for circles and spheres in
     /// the paper margin (eq. 57) — whatever the margin mode (the accuracy study measures how far each
@@ -339,7 +339,7 @@ impl ObstacleConstraint {
         (self.shape, self.shift / self.s_scale)
     }
 
-    /// Moves the obstacle to its pose at time `t` [s].
+    /// Moves the obstacle to its pose at time `t` \[s\].
     pub fn set_time(&mut self, t: f64) {
         self.set_pose(self.motion.pose(t));
     }

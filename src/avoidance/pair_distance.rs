@@ -2,10 +2,10 @@
 //! derivatives, for self-collision avoidance.
 //!
 //! A sphere is a centre `c` and a radius `r`; a capsule is a segment `a`–`b` (its skeleton) and a
-//! radius `r`. Points are in one common frame (the base frame, in practice), in [m]. The distance
+//! radius `r`. Points are in one common frame (the base frame, in practice), in \[m\]. The distance
 //! between the surfaces of two bodies is
 //!
-//! `d = ‖x₁ − x₂‖ − r₁ − r₂` [m],
+//! `d = ‖x₁ − x₂‖ − r₁ − r₂` \[m\],
 //!
 //! where `x₁`, `x₂` are the closest points of the two skeletons (negative when the bodies overlap).
 //! Names follow `[operation]_[shape1]_[shape2]`.
@@ -71,10 +71,10 @@ use crate::scalar::{Scalar, Vec3, add_scaled, c, cross, dot, sub};
 /// (`θ ≲ 10⁻¹²` rad).
 pub const PARALLEL_EPS: f64 = 1e-24;
 
-/// A segment with `‖b − a‖²` at or below this [m²] is treated as the point `a` (length ≤ 10⁻¹² m).
+/// A segment with `‖b − a‖²` at or below this \[m²\] is treated as the point `a` (length ≤ 10⁻¹² m).
 pub const DEGENERATE_LEN2: f64 = 1e-24;
 
-/// Below this distance [m] between closest points that are not both interior, the norm is returned
+/// Below this distance \[m\] between closest points that are not both interior, the norm is returned
 /// with zero derivatives (see the module docs).
 pub const CONTACT_EPS: f64 = 1e-12;
 
@@ -214,20 +214,20 @@ fn skeleton<T: Scalar>(
     (norm_away_from_contact(&w), dot(&w, &w))
 }
 
-/// Squared distance `‖x₁ − x₂‖²` [m²] between segments `[p1, q1]` and `[p2, q2]`: smooth through
+/// Squared distance `‖x₁ − x₂‖²` \[m²\] between segments `[p1, q1]` and `[p2, q2]`: smooth through
 /// contact of the segments (see the module docs).
 pub fn segment_segment_distance2<T: Scalar>(p1: &Vec3<T>, q1: &Vec3<T>, p2: &Vec3<T>, q2: &Vec3<T>) -> T {
     let cl = segment_segment_closest(p1, q1, p2, q2);
     skeleton(p1, q1, p2, q2, &cl).1
 }
 
-/// Distance `‖x₁ − x₂‖` [m] between segments `[p1, q1]` and `[p2, q2]`.
+/// Distance `‖x₁ − x₂‖` \[m\] between segments `[p1, q1]` and `[p2, q2]`.
 pub fn segment_segment_distance<T: Scalar>(p1: &Vec3<T>, q1: &Vec3<T>, p2: &Vec3<T>, q2: &Vec3<T>) -> T {
     let cl = segment_segment_closest(p1, q1, p2, q2);
     skeleton(p1, q1, p2, q2, &cl).0
 }
 
-/// Squared distance [m²] from `p` to segment `[a, b]`: `‖a + λ(b − a) − p‖²` with
+/// Squared distance \[m²\] from `p` to segment `[a, b]`: `‖a + λ(b − a) − p‖²` with
 /// `λ =` [`point_segment_closest`].
 pub fn point_segment_distance2<T: Scalar>(p: &Vec3<T>, a: &Vec3<T>, b: &Vec3<T>) -> T {
     let lambda = point_segment_closest(p, a, b);
@@ -235,13 +235,13 @@ pub fn point_segment_distance2<T: Scalar>(p: &Vec3<T>, a: &Vec3<T>, b: &Vec3<T>)
     dot(&w, &w)
 }
 
-/// Signed distance [m] between the surfaces of spheres `(c1, r1)` and `(c2, r2)`:
+/// Signed distance \[m\] between the surfaces of spheres `(c1, r1)` and `(c2, r2)`:
 /// `‖c₁ − c₂‖ − r₁ − r₂`.
 pub fn sphere_sphere<T: Scalar>(c1: &Vec3<T>, r1: f64, c2: &Vec3<T>, r2: f64) -> T {
     norm_away_from_contact(&sub(c1, c2)) - c::<T>(r1 + r2)
 }
 
-/// Signed distance [m] between the surfaces of sphere `(c0, rs)` and capsule `([a, b], rc)`:
+/// Signed distance \[m\] between the surfaces of sphere `(c0, rs)` and capsule `([a, b], rc)`:
 /// `‖a + λ(b − a) − c₀‖ − r_s − r_c`, `λ =` [`point_segment_closest`].
 pub fn sphere_capsule<T: Scalar>(c0: &Vec3<T>, rs: f64, a: &Vec3<T>, b: &Vec3<T>, rc: f64) -> T {
     let lambda = point_segment_closest(c0, a, b);
@@ -249,7 +249,7 @@ pub fn sphere_capsule<T: Scalar>(c0: &Vec3<T>, rs: f64, a: &Vec3<T>, b: &Vec3<T>
     norm_away_from_contact(&w) - c::<T>(rs + rc)
 }
 
-/// Signed distance [m] between the surfaces of capsules `([a1, b1], r1)` and `([a2, b2], r2)`:
+/// Signed distance \[m\] between the surfaces of capsules `([a1, b1], r1)` and `([a2, b2], r2)`:
 /// `‖x₁ − x₂‖ − r₁ − r₂` with the closest points of [`segment_segment_closest`].
 pub fn capsule_capsule<T: Scalar>(
     a1: &Vec3<T>,

@@ -2,8 +2,8 @@
 //! shapes (checked exactly with parry, never differentiated) and their motion.
 //!
 //! Frames: obstacle poses place the obstacle frame in the base frame; the arm's link capsules run
-//! between consecutive joint origins with radius `r_b,k` [m]. Clearance is the exact minimum distance
-//! between the capsules and the true shapes [m], negative when they penetrate.
+//! between consecutive joint origins with radius `r_b,k` \[m\]. Clearance is the exact minimum distance
+//! between the capsules and the true shapes \[m\], negative when they penetrate.
 
 use std::sync::Arc;
 
@@ -46,43 +46,43 @@ pub struct ObstacleSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ExactSpec {
-    /// Ball of radius `radius` [m].
+    /// Ball of radius `radius` \[m\].
     Ball {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// Planar disc (arm in z = 0).
     Circle {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
-    /// Planar rectangle with half sides [m].
+    /// Planar rectangle with half sides \[m\].
     Rectangle {
-        /// Half side along x [m].
+        /// Half side along x \[m\].
         half_x: f64,
-        /// Half side along y [m].
+        /// Half side along y \[m\].
         half_y: f64,
     },
-    /// Box with half extents [m].
+    /// Box with half extents \[m\].
     Cuboid {
-        /// Half extents [m].
+        /// Half extents \[m\].
         half_extents: [f64; 3],
     },
     /// Cylinder along local z.
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Half height [m].
+        /// Half height \[m\].
         half_height: f64,
     },
     /// Cone along local z, apex at +z.
     Cone {
-        /// Base radius [m].
+        /// Base radius \[m\].
         radius: f64,
-        /// Half height [m].
+        /// Half height \[m\].
         half_height: f64,
     },
-    /// Convex hull of points [m].
+    /// Convex hull of points \[m\].
     Polyhedron {
         /// The points.
         points: Vec<[f64; 3]>,
@@ -133,7 +133,7 @@ pub struct ConstraintSpec {
     pub weight: f64,
     /// The penalty function.
     pub penalty: Penalty,
-    /// Security margin d_s [m] (default 0).
+    /// Security margin d_s \[m\] (default 0).
     #[serde(default)]
     pub margin: f64,
     /// How the margin enters (default `paper`).
@@ -175,7 +175,7 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Builds the scene for `chain`. `default_radius` [m] applies to links without a collision radius;
+    /// Builds the scene for `chain`. `default_radius` \[m\] applies to links without a collision radius;
     /// with obstacles, a link without either is an [`Error::LinkRadius`] (without obstacles the radii
     /// are unused and such links get 0). `avoid = false` keeps the obstacles (for clearance) but drops their constraints.
     pub fn build(
@@ -304,7 +304,7 @@ impl Scene {
         &self.obstacles
     }
 
-    /// Link capsule radii [m] (with collision bodies: the largest capsule radius of each link).
+    /// Link capsule radii \[m\] (with collision bodies: the largest capsule radius of each link).
     pub fn radii(&self) -> &[f64] {
         &self.radii
     }
@@ -382,7 +382,7 @@ pub struct ClearanceMonitor {
 }
 
 impl ClearanceMonitor {
-    /// The clearance [m] at time `t` of the arm with `frames` to obstacle `o`, and the closest body
+    /// The clearance \[m\] at time `t` of the arm with `frames` to obstacle `o`, and the closest body
     /// ([`ArmGeometry::bodies`]; with the segment model body `k` is link `k`).
     fn obstacle_clearance(
         &self,
@@ -403,7 +403,7 @@ impl ClearanceMonitor {
         best
     }
 
-    /// The clearance [m] at time `t` for the arm with `frames` (minimum over obstacles), and the
+    /// The clearance \[m\] at time `t` for the arm with `frames` (minimum over obstacles), and the
     /// index of the closest link. `poses` are measured obstacle poses by scene index (empty: each
     /// obstacle's motion at `t`).
     pub fn clearance(&self, t: f64, frames: &[Frame<f64>], poses: &[Pose]) -> (f64, usize) {

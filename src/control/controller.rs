@@ -1,9 +1,9 @@
 //! The per-tick controller: for loops that know the target and the obstacles only at run time.
 //!
 //! Built once from a [`Problem`] (robot, task, objective with its obstacle constraints), the
-//! [`ControllerSettings`] and the start `q₀`; then, every tick of period `dt` [s]:
+//! [`ControllerSettings`] and the start `q₀`; then, every tick of period `dt` \[s\]:
 //!
-//! 1. the desired tip pose `x_d(t_k)` (base frame; position [m], rotation matrix) is checked — a
+//! 1. the desired tip pose `x_d(t_k)` (base frame; position \[m\], rotation matrix) is checked — a
 //!    non-finite or non-orthonormal target is refused ([`Faults::target_refused`]) and the last valid
 //!    one is kept;
 //! 2. the obstacle poses set since the last tick ([`Controller::set_obstacle_pose`], by index or
@@ -47,27 +47,27 @@ pub struct ControllerSettings {
     pub solver: Settings,
     /// The joint limits.
     pub limits: LimitSettings,
-    /// Tick period [s].
+    /// Tick period \[s\].
     pub dt: f64,
-    /// How long [s] an obstacle measurement is extrapolated with its twist before it is held and
+    /// How long \[s\] an obstacle measurement is extrapolated with its twist before it is held and
     /// reported stale (default 0.1 s).
     pub sensor_timeout: f64,
 }
 
 impl ControllerSettings {
-    /// `solver` and `limits` at period `dt` [s], sensor timeout 0.1 s.
+    /// `solver` and `limits` at period `dt` \[s\], sensor timeout 0.1 s.
     pub fn new(solver: Settings, limits: LimitSettings, dt: f64) -> Self {
         ControllerSettings { solver, limits, dt, sensor_timeout: 0.1 }
     }
 }
 
-/// A rigid-body velocity in the base frame: linear [m/s] of the obstacle frame's origin, angular
-/// [rad/s].
+/// A rigid-body velocity in the base frame: linear \[m/s\] of the obstacle frame's origin, angular
+/// \[rad/s\].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Twist {
-    /// Linear velocity [m/s].
+    /// Linear velocity \[m/s\].
     pub linear: Vec3<f64>,
-    /// Angular velocity [rad/s].
+    /// Angular velocity \[rad/s\].
     pub angular: Vec3<f64>,
 }
 
@@ -107,7 +107,7 @@ impl Faults {
 pub struct Tick {
     /// Tick index `k ≥ 1`.
     pub k: usize,
-    /// Time `t_k = k·dt` [s].
+    /// Time `t_k = k·dt` \[s\].
     pub t: f64,
     /// The outcome: the solver's status, or [`Status::Lagging`] / [`Status::Unreachable`] when the
     /// limited step could not meet the task.
@@ -346,7 +346,7 @@ impl Controller {
         &self.frames
     }
 
-    /// The tick period [s].
+    /// The tick period \[s\].
     pub fn dt(&self) -> f64 {
         self.dt
     }

@@ -1,7 +1,7 @@
 //! Hard joint limits: the per-tick box every command of the controller lies in.
 //!
-//! Units: joint positions [rad] (revolute) or [m] (prismatic), velocities [rad/s or m/s],
-//! accelerations [rad/s² or m/s²], the tick period `dt` [s].
+//! Units: joint positions \[rad\] (revolute) or \[m\] (prismatic), velocities [rad/s or m/s],
+//! accelerations [rad/s² or m/s²], the tick period `dt` \[s\].
 //!
 //! Joint `i` has a position range `[q_min,i, q_max,i]` (URDF `<limit lower upper>`; unbounded for
 //! continuous joints), a velocity limit `v_i` (URDF `<limit velocity>`, times

@@ -1,4 +1,4 @@
-//! Sampled Cartesian paths for the tip, in the base frame [m], timed in seconds.
+//! Sampled Cartesian paths for the tip, in the base frame \[m\], timed in seconds.
 //!
 //! Sample `k` is at `t_k = k·dt`; sample 0 is the start (the initial configuration, not solved) and the
 //! last sample is at the path's duration.
@@ -20,15 +20,15 @@ use crate::scalar::{Mat3, Vec3};
 /// A tip path: a closed set of shapes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Path {
-    /// Straight line from `from` to `to` in `duration` [s] with a trapezoidal velocity profile:
+    /// Straight line from `from` to `to` in `duration` \[s\] with a trapezoidal velocity profile:
     /// constant acceleration for `accel` × duration, cruise, constant deceleration for `decel` ×
     /// duration (`accel + decel ≤ 1`).
     Line {
-        /// Start point [m].
+        /// Start point \[m\].
         from: Vec3<f64>,
-        /// End point [m].
+        /// End point \[m\].
         to: Vec3<f64>,
-        /// Duration [s].
+        /// Duration \[s\].
         duration: f64,
         /// Fraction of the duration spent accelerating.
         accel: f64,
@@ -41,42 +41,42 @@ pub enum Path {
     /// Circle at constant speed: `c + r (cos θ u + sin θ v)`, `θ = θ₀ + (speed / r) t`, counter-clockwise
     /// about `u × v`, for `laps` laps.
     Circle {
-        /// Centre [m].
+        /// Centre \[m\].
         center: Vec3<f64>,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Tangential speed [m/s].
+        /// Tangential speed \[m/s\].
         speed: f64,
         /// Number of laps.
         laps: f64,
-        /// Start angle θ₀ [rad].
+        /// Start angle θ₀ \[rad\].
         start_angle: f64,
         /// First in-plane unit axis.
         u: Vec3<f64>,
         /// Second in-plane unit axis, orthogonal to `u`.
         v: Vec3<f64>,
     },
-    /// A fixed point held for `duration` [s].
+    /// A fixed point held for `duration` \[s\].
     Fixed {
-        /// The point [m].
+        /// The point \[m\].
         point: Vec3<f64>,
-        /// Duration [s].
+        /// Duration \[s\].
         duration: f64,
     },
     /// User samples: `points[k − 1]` is the target of sample `k ≥ 1`.
     Samples {
-        /// The points [m].
+        /// The points \[m\].
         points: Vec<Vec3<f64>>,
     },
-    /// Timed knots: the tip is at `points[i]` (with orientation `rotations[i]`) at `times[i]` [s].
+    /// Timed knots: the tip is at `points[i]` (with orientation `rotations[i]`) at `times[i]` \[s\].
     /// Between knots `i` and `i + 1` the fraction is `s = (t − tᵢ)/(tᵢ₊₁ − tᵢ)`, shaped by
     /// `profile` ([`Profile::shape`]); the position is `pᵢ + s (pᵢ₊₁ − pᵢ)` and the orientation
     /// `slerp(Rᵢ, Rᵢ₊₁, s)`. The last knot is held after its time; the duration is the last time.
     /// Needs at least two knots, `times[0] = 0` and strictly increasing times.
     Poses {
-        /// Knot times [s]: `times[0] = 0`, strictly increasing.
+        /// Knot times \[s\]: `times[0] = 0`, strictly increasing.
         times: Vec<f64>,
-        /// Knot positions [m], one per time.
+        /// Knot positions \[m\], one per time.
         points: Vec<Vec3<f64>>,
         /// Knot orientations, one per time (`None`: the path prescribes no orientation).
         rotations: Option<Vec<Mat3<f64>>>,
@@ -255,7 +255,7 @@ impl Path {
         }
     }
 
-    /// Duration [s].
+    /// Duration \[s\].
     pub fn duration(&self, dt: f64) -> f64 {
         match self {
             Path::Line { duration, .. } | Path::Fixed { duration, .. } => *duration,

@@ -24,7 +24,7 @@ use crate::scalar::{IDENTITY, Mat3};
 pub struct Sample {
     /// Index `k`.
     pub k: usize,
-    /// Time `t_k = k·dt` [s].
+    /// Time `t_k = k·dt` \[s\].
     pub t: f64,
     /// The solve (`None` for the initial sample); its `status` is the tick's outcome: the solver's
     /// status, or [`Status::Lagging`] / [`Status::Unreachable`] when the limits kept the task from
@@ -40,7 +40,7 @@ pub struct Sample {
     pub observation: Observation,
     /// Number of violated constraints at the solution.
     pub violated: usize,
-    /// Wall time of the tick [µs].
+    /// Wall time of the tick \[µs\].
     pub micros: f64,
 }
 
@@ -51,7 +51,7 @@ pub struct Trajectory {
     pub n: usize,
     /// Coordinates per `x` entry: 2 (planar), 3 (position), 6 (pose: position and rotation vector).
     pub m: usize,
-    /// Sample period [s].
+    /// Sample period \[s\].
     pub dt: f64,
     /// Samples per lap for cyclic paths.
     pub lap: Option<usize>,
@@ -97,7 +97,7 @@ pub struct Tracker {
 }
 
 impl Tracker {
-    /// Prepares a run from `q0` at period `dt` [s], with the joint limits enforced
+    /// Prepares a run from `q0` at period `dt` \[s\], with the joint limits enforced
     /// ([`LimitSettings::default`]; see [`Tracker::with_limits`]). For pose tasks the orientation
     /// target is the path's ([`Path::rotation`]) when it prescribes one, otherwise `rotation`, or the
     /// initial tip orientation when `None`.

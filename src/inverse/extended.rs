@@ -94,7 +94,7 @@ pub struct EvalContext<'a> {
     pub target: &'a Target,
     /// The previous sample's solution.
     pub q_prev: &'a [f64],
-    /// Sample time [s].
+    /// Sample time \[s\].
     pub t: f64,
 }
 

@@ -1,9 +1,9 @@
 //! Task spaces: what the end-effector must track, and the task residual `ε_x = x_d ⊖ f(q)`.
 //!
-//! * [`Task::Planar`]: the tip position `(x, y)` in the base frame [m] (m = 2).
-//! * [`Task::Position`]: the tip position `(x, y, z)` [m] (m = 3).
+//! * [`Task::Planar`]: the tip position `(x, y)` in the base frame \[m\] (m = 2).
+//! * [`Task::Position`]: the tip position `(x, y, z)` \[m\] (m = 3).
 //! * [`Task::Pose`]: position and orientation (m = 6). The orientation error is the rotation vector
-//!   `e_R = log(R_d · R(q)ᵀ)` [rad], expressed in the base frame: the axis times the angle of the rotation
+//!   `e_R = log(R_d · R(q)ᵀ)` \[rad\], expressed in the base frame: the axis times the angle of the rotation
 //!   that carries the current tip orientation onto the desired one. `e_R = 0` exactly when the
 //!   orientations agree; its norm is the angle between them, in `[0, π]`.
 //!
@@ -44,11 +44,11 @@ use crate::scalar::{IDENTITY, Mat3, Scalar, Vec3, c, dot};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Task {
-    /// Tip position `(x, y)` in the base plane [m].
+    /// Tip position `(x, y)` in the base plane \[m\].
     Planar,
-    /// Tip position `(x, y, z)` [m].
+    /// Tip position `(x, y, z)` \[m\].
     Position,
-    /// Tip position [m] and orientation [rad].
+    /// Tip position \[m\] and orientation \[rad\].
     Pose,
 }
 
@@ -56,7 +56,7 @@ pub enum Task {
 /// `position`, pose tasks both.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Target {
-    /// Desired tip position [m].
+    /// Desired tip position \[m\].
     pub position: Vec3<f64>,
     /// Desired tip orientation (rows; columns are the desired tip axes in the base frame).
     pub rotation: Mat3<f64>,
@@ -74,12 +74,12 @@ impl Target {
     }
 }
 
-/// Tracking error of one solution: position [m] and orientation [rad] parts.
+/// Tracking error of one solution: position \[m\] and orientation \[rad\] parts.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TaskError {
-    /// Euclidean norm of the position error [m].
+    /// Euclidean norm of the position error \[m\].
     pub position: f64,
-    /// Angle between desired and reached orientation [rad] (0 for position tasks).
+    /// Angle between desired and reached orientation \[rad\] (0 for position tasks).
     pub orientation: f64,
 }
 
@@ -127,7 +127,7 @@ impl Task {
     }
 }
 
-/// The rotation vector `log(R_d · Rᵀ)` [rad] in the base frame: the principal one, `θu` with
+/// The rotation vector `log(R_d · Rᵀ)` \[rad\] in the base frame: the principal one, `θu` with
 /// `θ ∈ (−π, π]` (see the module documentation for the two branches), written with plain arithmetic so
 /// that nested duals differentiate it.
 ///
@@ -204,7 +204,7 @@ fn angle<T: Scalar>(y: T, x: T) -> T {
 
 /// Among the rotation vectors that represent the same rotation as `e` (any rotation vector, e.g. an
 /// [`orientation_error`] or the rotation vector of a tip orientation), the one nearest `previous`
-/// [rad]: `(θ + 2πk) u` for `e = θu` (`|u| = 1`), with the integer `k` that minimises the distance,
+/// \[rad\]: `(θ + 2πk) u` for `e = θu` (`|u| = 1`), with the integer `k` that minimises the distance,
 /// `k = round((u·previous − θ) / 2π)` (the distance is a quadratic in `θ + 2πk`). `k = −1` gives the
 /// antipodal representation `−(2π − θ) u`. For `e = 0` (the identity, whose representations are
 /// `2πk w` for any unit `w`) the direction is `previous / |previous|`.

@@ -56,7 +56,7 @@ pub struct FrameDerivatives {
     trig: Vec<(f64, f64)>,
 }
 
-/// Joint angles within this distance [rad] of the joint's base angle `q̄` get their sine and cosine
+/// Joint angles within this distance \[rad\] of the joint's base angle `q̄` get their sine and cosine
 /// by angle addition from the exact values at `q̄` and a Taylor series of the difference `d`
 /// (`sin d = d − d³/3! + … + d⁹/9!`, `cos d = 1 − d²/2! + … + d¹⁰/10!`; truncation below
 /// `0.1¹¹/11! ≈ 3e-19`), a few ulp from libm's `sin_cos(q)` and without its cost; farther away the
@@ -197,7 +197,7 @@ impl FrameDerivatives {
         [a[0] + l * (b[0] - a[0]), a[1] + l * (b[1] - a[1]), a[2] + l * (b[2] - a[2])]
     }
 
-    /// `J_x,j` of the point `x` (base frame, [m]) rigidly attached to frame `f`: `w_j × (x − o_j)`
+    /// `J_x,j` of the point `x` (base frame, \[m\]) rigidly attached to frame `f`: `w_j × (x − o_j)`
     /// (revolute `j`) or `w_j` (prismatic `j`) for `j ≤ f`, zero for `j > f`.
     #[inline]
     pub fn attached_dp(&self, f: usize, x: &Vec3<f64>, j: usize) -> Vec3<f64> {
@@ -282,7 +282,7 @@ fn skew_mul(w: &Vec3<f64>, m: &Mat3<f64>) -> Mat3<f64> {
 pub enum PointRef {
     /// The origin `p_f` of frame `f` (`J = ∂p_f/∂q`).
     Origin(usize),
-    /// The point `x` (base frame, [m], at the current `q`) rigidly attached to frame `f`
+    /// The point `x` (base frame, \[m\], at the current `q`) rigidly attached to frame `f`
     /// (`J_j = w_j × (x − o_j)`, `j ≤ f`).
     Attached {
         /// The frame it moves with.

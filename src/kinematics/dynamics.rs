@@ -10,7 +10,7 @@
 //! as [`Chain::new`] folds them into the compiled placements. Each link's [`Inertial`] (mass, centre
 //! of mass and inertia-frame rotation in the link frame, inertia about the centre of mass) is
 //! expressed in joint `k`'s moved frame and the parts are merged with the parallel-axis theorem into a
-//! mass `m` [kg], a centre of mass `c` [m] and an inertia `I_c` about `c` [kg·m²]. Links without an
+//! mass `m` \[kg\], a centre of mass `c` \[m\] and an inertia `I_c` about `c` \[kg·m²\]. Links without an
 //! inertial contribute nothing; links before the first actuated joint sit on the fixed base and do not
 //! matter. [`Dynamics::new`] does this once.
 //!
@@ -26,7 +26,7 @@
 //! # Recursion
 //!
 //! Forward pass, `k = 0 … n−1`, starting from the base with `ω = ω̇ = 0` and origin acceleration
-//! `v̇ = −g` (gravity [m/s²] in the base frame: accelerating the base upwards is the same as gravity
+//! `v̇ = −g` (gravity \[m/s²\] in the base frame: accelerating the base upwards is the same as gravity
 //! pulling the bodies down):
 //!
 //! * revolute: `ω_k = R_kᵀ ω_{k−1} + a q̇_k`, `ω̇_k = R_kᵀ ω̇_{k−1} + (R_kᵀ ω_{k−1}) × a q̇_k + a q̈_k`,
@@ -34,13 +34,13 @@
 //! * prismatic: `ω_k = R_kᵀ ω_{k−1}`, `ω̇_k = R_kᵀ ω̇_{k−1}`, and `v̇_k` as above plus
 //!   `2 ω_k × a q̇_k + a q̈_k`;
 //! * then the centre-of-mass acceleration `v̇_c = v̇_k + ω̇_k × c + ω_k × (ω_k × c)`, the net force
-//!   `F_k = m v̇_c` [N] and the net moment about the centre of mass `N_k = I_c ω̇_k + ω_k × I_c ω_k`
-//!   [N·m].
+//!   `F_k = m v̇_c` \[N\] and the net moment about the centre of mass `N_k = I_c ω̇_k + ω_k × I_c ω_k`
+//!   \[N·m\].
 //!
 //! Backward pass, `k = n−1 … 0`, with `f_n = n_n = 0`: the force and moment that body `k − 1` exerts
 //! on body `k` at frame `k`'s origin are `f_k = R_{k+1} f_{k+1} + F_k` and
 //! `n_k = N_k + R_{k+1} n_{k+1} + c × F_k + p_{k+1} × (R_{k+1} f_{k+1})`; the joint torque is
-//! `τ_k = a · n_k` [N·m] (revolute) or the joint force `τ_k = a · f_k` [N] (prismatic).
+//! `τ_k = a · n_k` \[N·m\] (revolute) or the joint force `τ_k = a · f_k` \[N\] (prismatic).
 //!
 //! The two passes run as one recursion on the call stack (the forward pass on the way down, the
 //! backward pass on the way back), so [`Dynamics::torques`] allocates nothing whatever the number of
@@ -63,11 +63,11 @@ use crate::scalar::{IDENTITY, Mat3, Vec3, axis_angle, cross, dot, mat_mul, mat_t
 /// The mass properties of the rigid body moved by one actuated joint, in that joint's moved frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Body {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the joint's moved frame [m] (the origin when the mass is zero).
+    /// Centre of mass in the joint's moved frame \[m\] (the origin when the mass is zero).
     pub com: Vec3<f64>,
-    /// Inertia tensor about the centre of mass, in the joint's moved frame, rows first [kg·m²].
+    /// Inertia tensor about the centre of mass, in the joint's moved frame, rows first \[kg·m²\].
     pub inertia: Mat3<f64>,
 }
 
@@ -187,10 +187,10 @@ impl Dynamics {
     }
 
     /// Joint torques `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)` written into `out`, one per actuated joint in
-    /// `q` order: [N·m] for revolute joints, [N] for prismatic ones.
+    /// `q` order: \[N·m\] for revolute joints, \[N\] for prismatic ones.
     ///
     /// `q` [rad or m], `qd` [rad/s or m/s], `qdd` [rad/s² or m/s²] and `out` need `chain.dof()`
-    /// entries; `gravity` [m/s²] is the gravitational acceleration in the base frame (e.g.
+    /// entries; `gravity` \[m/s²\] is the gravitational acceleration in the base frame (e.g.
     /// `[0, 0, −9.81]`). Errors with [`Error::Dimension`] on a size mismatch (including a chain whose
     /// number of joints differs from the one this was built for) and [`Error::Parameter`] on a
     /// non-finite input. Allocates nothing.
@@ -224,8 +224,8 @@ impl Dynamics {
     }
 }
 
-/// Motion state of a frame, in that frame: angular velocity [rad/s], angular acceleration [rad/s²]
-/// and linear acceleration of the origin [m/s²] (gravity included).
+/// Motion state of a frame, in that frame: angular velocity \[rad/s\], angular acceleration \[rad/s²\]
+/// and linear acceleration of the origin \[m/s²\] (gravity included).
 struct State {
     w: Vec3<f64>,
     wd: Vec3<f64>,
@@ -244,7 +244,7 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     /// Forward pass for body `k` given its parent's state, recursion into the children, then the
-    /// backward pass: returns the force [N] and moment [N·m] that the parent exerts on body `k`,
+    /// backward pass: returns the force \[N\] and moment \[N·m\] that the parent exerts on body `k`,
     /// expressed in the parent's frame and taken about the parent frame's origin.
     fn body(&mut self, k: usize, parent: &State) -> (Vec3<f64>, Vec3<f64>) {
         let seg = &self.chain.segments()[k];
@@ -329,8 +329,8 @@ fn link_motion(chain: &Chain, j: usize) -> Transform {
 /// Joint torques at one state (builds a [`Dynamics`] and allocates the result; in loops build the
 /// [`Dynamics`] once and call [`Dynamics::torques`]).
 ///
-/// `q` [rad or m], `qd` [rad/s or m/s], `qdd` [rad/s² or m/s²], `gravity` [m/s²] in the base frame.
-/// Returns one torque [N·m] (force [N] for a prismatic joint) per actuated joint, in `q` order.
+/// `q` [rad or m], `qd` [rad/s or m/s], `qdd` [rad/s² or m/s²], `gravity` \[m/s²\] in the base frame.
+/// Returns one torque \[N·m\] (force \[N\] for a prismatic joint) per actuated joint, in `q` order.
 pub fn inverse_dynamics(
     chain: &Chain,
     q: &[f64],
@@ -344,7 +344,7 @@ pub fn inverse_dynamics(
     Ok(out)
 }
 
-/// Joint torques along a joint trajectory sampled every `dt` [s]: one torque vector [N·m or N] per
+/// Joint torques along a joint trajectory sampled every `dt` \[s\]: one torque vector [N·m or N] per
 /// sample of `qs` [rad or m].
 ///
 /// Velocities and accelerations come from finite differences of the samples, all of second order

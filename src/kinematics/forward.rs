@@ -20,7 +20,7 @@ use crate::scalar::{
 pub struct Frame<T> {
     /// Rotation, rows first: the columns are the frame's axes in the base frame.
     pub r: Mat3<T>,
-    /// Origin [m].
+    /// Origin \[m\].
     pub p: Vec3<T>,
 }
 

@@ -1,5 +1,5 @@
 //! A rigid placement `x_base = R·x_local + t`: `R` (rows first) maps the local frame's coordinates
-//! to the base frame's, `t` [m] is the local origin in the base frame. Obstacles and sensed targets
+//! to the base frame's, `t` \[m\] is the local origin in the base frame. Obstacles and sensed targets
 //! are placed with it.
 
 use crate::scalar::{Mat3, Scalar, Vec3, c};
@@ -11,7 +11,7 @@ pub struct Pose {
     /// Rotation, rows first: maps obstacle-frame coordinates to base coordinates (its columns are the
     /// obstacle axes in the base frame).
     pub rotation: Mat3<f64>,
-    /// Origin of the obstacle frame in the base frame [m].
+    /// Origin of the obstacle frame in the base frame \[m\].
     pub translation: Vec3<f64>,
 }
 
@@ -27,7 +27,7 @@ impl Pose {
         Pose { rotation: crate::scalar::IDENTITY, translation: [0.0; 3] }
     }
 
-    /// A planar pose: centre `(x, y, 0)` [m], rotated by `angle` [rad] about the base z axis.
+    /// A planar pose: centre `(x, y, 0)` \[m\], rotated by `angle` \[rad\] about the base z axis.
     pub fn planar(x: f64, y: f64, angle: f64) -> Pose {
         let (s, co) = angle.sin_cos();
         Pose { rotation: [[co, -s, 0.0], [s, co, 0.0], [0.0, 0.0, 1.0]], translation: [x, y, 0.0] }

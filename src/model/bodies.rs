@@ -60,7 +60,7 @@ use crate::scalar::{IDENTITY, Vec3, axis_angle, mat_vec};
 /// The largest number of primitives in an enclosing set of a box or mesh.
 pub const MAX_PIECES: usize = 6;
 
-/// Tolerance of the containment check [m].
+/// Tolerance of the containment check \[m\].
 pub const CONTAINMENT_TOLERANCE: f64 = 1e-12;
 
 /// The geometry of one collision body, in its own frame (see the [module documentation](self)).
@@ -68,31 +68,31 @@ pub const CONTAINMENT_TOLERANCE: f64 = 1e-12;
 pub enum Shape {
     /// A ball centred at the origin.
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// The segment from `(0, 0, −half_length)` to `(0, 0, half_length)` dilated by `radius`.
     Capsule {
-        /// Half the segment's length [m].
+        /// Half the segment's length \[m\].
         half_length: f64,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// A cylinder along `z` from `−half_length` to `half_length`.
     Cylinder {
-        /// Half the length [m].
+        /// Half the length \[m\].
         half_length: f64,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// An axis-aligned box `|x_i| ≤ half_extents[i]`.
     Box {
-        /// Half the side lengths [m].
+        /// Half the side lengths \[m\].
         half_extents: [f64; 3],
     },
     /// The convex hull of a mesh: its vertices and outward-oriented triangles (indices into `points`).
     Mesh {
-        /// Hull vertices [m].
+        /// Hull vertices \[m\].
         points: Vec<[f64; 3]>,
         /// Hull triangles, counter-clockwise seen from outside.
         triangles: Vec<[u32; 3]>,
@@ -111,7 +111,7 @@ impl Shape {
         }
     }
 
-    /// The volume [m³] (a mesh: its hull's).
+    /// The volume \[m³\] (a mesh: its hull's).
     pub fn volume(&self) -> f64 {
         use std::f64::consts::PI;
         match self {
@@ -133,7 +133,7 @@ impl Shape {
         }
     }
 
-    /// Euclidean distance [m] from point `p` (shape frame) to the solid shape, `0` inside, by parry's
+    /// Euclidean distance \[m\] from point `p` (shape frame) to the solid shape, `0` inside, by parry's
     /// point queries.
     pub fn distance_to_point(&self, p: [f64; 3]) -> f64 {
         let id = Pose::IDENTITY;
@@ -206,16 +206,16 @@ pub struct Body {
 /// Spheres and capsules whose union contains a body; in the moving frame of the body's joint.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Enclosing {
-    /// `(centre, radius)` [m].
+    /// `(centre, radius)` \[m\].
     pub spheres: Vec<([f64; 3], f64)>,
-    /// `(a, b, radius)`: the segment `ab` dilated by `radius` [m].
+    /// `(a, b, radius)`: the segment `ab` dilated by `radius` \[m\].
     pub capsules: Vec<([f64; 3], [f64; 3], f64)>,
-    /// The enclosed body's volume [m³].
+    /// The enclosed body's volume \[m³\].
     pub body_volume: f64,
 }
 
 impl Enclosing {
-    /// The sum of the primitives' volumes [m³] (an upper bound of the union's volume).
+    /// The sum of the primitives' volumes \[m³\] (an upper bound of the union's volume).
     pub fn volume(&self) -> f64 {
         let s: f64 = self.spheres.iter().map(|(_, r)| capsule_volume(0.0, *r)).sum();
         let c: f64 = self.capsules.iter().map(|(a, b, r)| capsule_volume(dist(a, b), *r)).sum();
@@ -227,7 +227,7 @@ impl Enclosing {
         self.volume() / self.body_volume
     }
 
-    /// `min` over the primitives of (distance from `p` to the centre or segment − radius) [m]: `≤ 0`
+    /// `min` over the primitives of (distance from `p` to the centre or segment − radius) \[m\]: `≤ 0`
     /// inside the union.
     pub fn excess(&self, p: &[f64; 3]) -> f64 {
         let s = self.spheres.iter().map(|(c, r)| dist(p, c) - r);

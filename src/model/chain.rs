@@ -19,7 +19,7 @@ use crate::scalar::{IDENTITY, Mat3, Vec3, axis_angle, mat_mul, mat_vec};
 pub struct Transform {
     /// Rotation.
     pub rot: Mat3<f64>,
-    /// Translation [m].
+    /// Translation \[m\].
     pub trans: Vec3<f64>,
 }
 
@@ -178,9 +178,9 @@ impl Chain {
         Ok(Chain { name, joints, links, locked, segments, tip: acc, id })
     }
 
-    /// A planar chain of revolute joints about z with the given link lengths [m] along x, limits
+    /// A planar chain of revolute joints about z with the given link lengths \[m\] along x, limits
     /// `[−π, π]`, links named `base`, `link1`…`linkN`, `tip`, joints `joint1`…`jointN`, and the tip
-    /// at the end of the last link. `radius` [m] is every link's collision radius.
+    /// at the end of the last link. `radius` \[m\] is every link's collision radius.
     pub fn planar(lengths: &[f64], radius: f64) -> Result<Self> {
         if lengths.is_empty() {
             return Err(Error::parameter("lengths", "[]", "at least one link length"));
@@ -285,7 +285,7 @@ impl Chain {
         (0..self.dof()).map(|k| self.actuated_joint(k).range()).collect()
     }
 
-    /// Collision radius [m] of the body that moves with actuated joint `k` (the segment from joint `k`'s
+    /// Collision radius \[m\] of the body that moves with actuated joint `k` (the segment from joint `k`'s
     /// origin to the next joint's origin or the tip): the largest radius among the links rigidly
     /// attached between joint `k` and the next actuated joint.
     pub fn link_radius(&self, k: usize) -> Option<f64> {

@@ -1,9 +1,9 @@
 //! Joints and links of a serial chain, as URDF describes them.
 //!
 //! Conventions (URDF): a joint's `origin` places the joint frame in its parent link's frame by a
-//! translation `xyz` [m] followed by a fixed-axis roll-pitch-yaw rotation `rpy` [rad],
-//! `R = Rz(yaw)·Ry(pitch)·Rx(roll)`. The joint then moves the child frame by a rotation of `q` [rad]
-//! about `axis` (revolute, continuous) or a translation of `q` [m] along `axis` (prismatic); the axis is
+//! translation `xyz` \[m\] followed by a fixed-axis roll-pitch-yaw rotation `rpy` \[rad\],
+//! `R = Rz(yaw)·Ry(pitch)·Rx(roll)`. The joint then moves the child frame by a rotation of `q` \[rad\]
+//! about `axis` (revolute, continuous) or a translation of `q` \[m\] along `axis` (prismatic); the axis is
 //! expressed in the joint frame and stored normalised.
 
 use crate::error::{Error, Result};
@@ -12,11 +12,11 @@ use crate::scalar::{Mat3, Vec3, rpy_matrix};
 /// The kind of a joint: a closed set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JointKind {
-    /// Rotation about the axis, bounded by limits [rad].
+    /// Rotation about the axis, bounded by limits \[rad\].
     Revolute,
-    /// Rotation about the axis without limits [rad].
+    /// Rotation about the axis without limits \[rad\].
     Continuous,
-    /// Translation along the axis, bounded by limits [m].
+    /// Translation along the axis, bounded by limits \[m\].
     Prismatic,
     /// No motion.
     Fixed,
@@ -52,12 +52,12 @@ pub struct Limits {
     pub effort: f64,
 }
 
-/// A rigid transform given as URDF gives it: translation `xyz` [m] then rotation `rpy` [rad].
+/// A rigid transform given as URDF gives it: translation `xyz` \[m\] then rotation `rpy` \[rad\].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Origin {
-    /// Translation [m].
+    /// Translation \[m\].
     pub xyz: [f64; 3],
-    /// Roll, pitch, yaw [rad].
+    /// Roll, pitch, yaw \[rad\].
     pub rpy: [f64; 3],
 }
 
@@ -141,17 +141,17 @@ impl Joint {
     }
 }
 
-/// Mass properties of a link: mass [kg], centre of mass [m] and inertia tensor about the centre of
-/// mass [kg·m²], both in the link frame.
+/// Mass properties of a link: mass \[kg\], centre of mass \[m\] and inertia tensor about the centre of
+/// mass \[kg·m²\], both in the link frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertial {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the link frame [m].
+    /// Centre of mass in the link frame \[m\].
     pub com: Vec3<f64>,
     /// Rotation of the inertia frame in the link frame.
     pub rotation: Mat3<f64>,
-    /// Inertia tensor about the centre of mass, in the inertia frame [kg·m²].
+    /// Inertia tensor about the centre of mass, in the inertia frame \[kg·m²\].
     pub inertia: Mat3<f64>,
 }
 
@@ -162,7 +162,7 @@ pub struct Link {
     pub name: String,
     /// Mass properties, if the description has them.
     pub inertial: Option<Inertial>,
-    /// Radius [m] of the link's collision capsule, if the description gives a cylinder, capsule or
+    /// Radius \[m\] of the link's collision capsule, if the description gives a cylinder, capsule or
     /// sphere collision element.
     pub collision_radius: Option<f64>,
 }

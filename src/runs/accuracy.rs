@@ -2,9 +2,9 @@
 //! (`elude accuracy`).
 //!
 //! For every case (an Appendix A superquadric `S` with its true shape), points `X` are drawn uniformly
-//! in the obstacle frame over the box `|xᵢ| ≤ Hᵢ + f·d_s` (`Hᵢ` the true shape's half-extents [m],
+//! in the obstacle frame over the box `|xᵢ| ≤ Hᵢ + f·d_s` (`Hᵢ` the true shape's half-extents \[m\],
 //! `f` = [`StudyConfig::box_margin_factor`]; planar forms in the plane `z = 0`). For each point the
-//! exact signed distance `D(X)` [m] to the true shape is computed once, and each margin convention
+//! exact signed distance `D(X)` \[m\] to the true shape is computed once, and each margin convention
 //! ([`MarginMode`]) gives `h(X) = shift − S_used(X)` (the constraint of eq. 46 at that point, built by
 //! [`MarginMode::constraint_surface`], i.e. exactly what the constraints use). Per case and mode:
 //!
@@ -54,7 +54,7 @@ pub struct StudyConfig {
     pub seed: u64,
     /// Points per case.
     pub samples: usize,
-    /// The security margin `d_s` [m].
+    /// The security margin `d_s` \[m\].
     pub margin: f64,
     /// The sampling box is the true shape's bounding box grown by `box_margin_factor · d_s`.
     pub box_margin_factor: f64,
@@ -155,7 +155,7 @@ pub fn reference_cases() -> Vec<StudyCase> {
     v
 }
 
-/// The vertices of the trapezoidal prism `|x| ≤ a, |y| ≤ m x + d, |z| ≤ c` [m].
+/// The vertices of the trapezoidal prism `|x| ≤ a, |y| ≤ m x + d, |z| ≤ c` \[m\].
 fn trapezoid_points(a: f64, m: f64, d: f64, c: f64) -> Vec<[f64; 3]> {
     let mut p = vec![];
     for x in [-a, a] {
@@ -185,7 +185,7 @@ pub struct ModeRow {
     pub conservative_rate: f64,
     /// `conservative / #(D > d_s)`: the fraction of the truly free sampled space that is rejected.
     pub lost_free_fraction: f64,
-    /// The smallest exact distance among accepted points [m] (`None` if none accepted).
+    /// The smallest exact distance among accepted points \[m\] (`None` if none accepted).
     pub worst_accepted_clearance: Option<f64>,
     /// Monte-Carlo area (planar, m²) or volume (m³) of the rejected set `h > 0`.
     pub rejected_measure: f64,
@@ -212,7 +212,7 @@ pub struct CaseReport {
     pub offset_measure: f64,
     /// One row per convention.
     pub modes: Vec<ModeRow>,
-    /// `(D, S)` pairs for the scatter plot: exact distance [m], surface function of the true-size
+    /// `(D, S)` pairs for the scatter plot: exact distance \[m\], surface function of the true-size
     /// superquadric (dimensionless).
     pub scatter: Vec<[f64; 2]>,
 }
@@ -224,7 +224,7 @@ pub struct StudyReport {
     pub seed: u64,
     /// Points per case.
     pub samples: usize,
-    /// `d_s` [m].
+    /// `d_s` \[m\].
     pub margin: f64,
     /// Per case.
     pub cases: Vec<CaseReport>,
@@ -566,7 +566,7 @@ impl StudyReport {
     }
 
     /// One scatter plot per case: `S(X)` of the true-size superquadric against the exact distance
-    /// `D(X)` [m], with the margin `d_s` marked (`accuracy_<case>.svg`).
+    /// `D(X)` \[m\], with the margin `d_s` marked (`accuracy_<case>.svg`).
     pub fn figures(&self) -> Vec<Figure> {
         self.cases
             .iter()

@@ -7,9 +7,9 @@
 //! * `joints.svg` — q(t) of each joint [rad or m] with its position range shaded; `joint_velocities.svg`
 //!   — q̇(t) = (q_k − q_{k−1})/dt with ±v_max shaded: a curve leaving its band broke that limit;
 //! * `iterations.svg` — corrections per sample (Figs. 22–23);
-//! * `ee_error.svg` — end-effector position error over time (Fig. 26), log scale [m];
-//! * `clearance.svg` — exact clearance over time [m], when obstacles are monitored;
-//! * `torques.svg` — joint torques [N·m] by recursive Newton–Euler inverse dynamics of the sampled
+//! * `ee_error.svg` — end-effector position error over time (Fig. 26), log scale \[m\];
+//! * `clearance.svg` — exact clearance over time \[m\], when obstacles are monitored;
+//! * `torques.svg` — joint torques \[N·m\] by recursive Newton–Euler inverse dynamics of the sampled
 //!   joint trajectory (Figs. 13, 15, 17), when the robot description has inertias. Gravity is taken
 //!   along the base −z axis (9.81 m/s²): for the planar 4R, whose joints turn about z, the torques are
 //!   then purely inertial, as for an arm moving in a horizontal plane.

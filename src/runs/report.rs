@@ -30,23 +30,23 @@ pub struct Summary {
     pub not_converged: usize,
     /// Samples per status, e.g. `{"converged": 3000}`.
     pub statuses: std::collections::BTreeMap<String, usize>,
-    /// Largest end-effector position error over the solved samples [m].
+    /// Largest end-effector position error over the solved samples \[m\].
     pub ee_error_max: f64,
-    /// Largest end-effector orientation error [rad] (pose tasks; 0 otherwise).
+    /// Largest end-effector orientation error \[rad\] (pose tasks; 0 otherwise).
     pub ee_orientation_error_max: f64,
-    /// Largest position error over the converged samples [m].
+    /// Largest position error over the converged samples \[m\].
     pub ee_error_max_converged: f64,
     /// Whether every sample converged.
     pub converged_all: bool,
-    /// Median wall time of a sample's solve [µs].
+    /// Median wall time of a sample's solve \[µs\].
     pub time_per_sample_median_us: f64,
-    /// Cyclic paths: `max_j |q_j(k) − q_j(k − samples_per_lap)|` over the last lap [rad]; null otherwise.
+    /// Cyclic paths: `max_j |q_j(k) − q_j(k − samples_per_lap)|` over the last lap \[rad\]; null otherwise.
     pub repeatability_rad: Option<f64>,
-    /// Smallest exact clearance over all samples [m] (negative: collision); null without obstacles.
+    /// Smallest exact clearance over all samples \[m\] (negative: collision); null without obstacles.
     pub clearance_min: Option<f64>,
-    /// Exact clearance at the start, k = 0 [m].
+    /// Exact clearance at the start, k = 0 \[m\].
     pub clearance_initial: Option<f64>,
-    /// Largest shortfall of the exact clearance below what the constraints promised [m].
+    /// Largest shortfall of the exact clearance below what the constraints promised \[m\].
     pub promise_gap_max: Option<f64>,
     /// Smallest exact self-clearance over all samples [m] (negative: the arm hits itself); null
     /// when self-collision is not monitored.
@@ -57,7 +57,7 @@ pub struct Summary {
     pub violated_samples: usize,
     /// Newton iterations that fell back to the inversion-free step.
     pub fallbacks: usize,
-    /// Position error of the tip at the start, k = 0, against the path's first point [m].
+    /// Position error of the tip at the start, k = 0, against the path's first point \[m\].
     pub ee_error_initial: f64,
     /// `max_k max_i |q̇_k,i| / v_max,i` over the joints with a velocity limit (`q̇_k = (q_k −
     /// q_{k−1}) / dt`): ≤ 1 when the limits were kept.
@@ -68,14 +68,14 @@ pub struct Summary {
     pub limits_enforced: bool,
     /// How many samples each limit acted on (held a joint, or scaled the task).
     pub limited_samples: LimitedCounts,
-    /// Largest tip position error over the samples where a limit acted [m] (0 when none did).
+    /// Largest tip position error over the samples where a limit acted \[m\] (0 when none did).
     pub task_lag_max: f64,
     /// Chatter: how often a joint reversed from one sample to the next while moving faster than 90 %
     /// of its velocity limit both times (0 on a smooth run).
     pub velocity_reversals: usize,
-    /// 99th percentile of the wall time per sample [µs].
+    /// 99th percentile of the wall time per sample \[µs\].
     pub time_per_sample_p99_us: f64,
-    /// Largest wall time of a sample [µs].
+    /// Largest wall time of a sample \[µs\].
     pub time_per_sample_max_us: f64,
     /// The start configuration, sample 0 [rad or m].
     pub q0: Vec<f64>,

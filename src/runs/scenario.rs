@@ -56,7 +56,7 @@
 //!
 //! A variant is a TOML table merged into the base document before it is read: tables merge key by
 //! key, any other value (numbers, strings, arrays such as `objective`) is replaced. Unknown fields are
-//! errors that name the field and list the valid ones. Lengths [m], angles [rad], times [s].
+//! errors that name the field and list the valid ones. Lengths \[m\], angles \[rad\], times \[s\].
 //!
 //! Orientation (pose tasks) is given once: either constant in `task.rpy` (or, without it, the tip
 //! orientation at `q0`) or along the path (`from_rpy`/`to_rpy` on a line, `rpy` on `poses` knots),
@@ -255,7 +255,7 @@ pub struct Spec {
     /// Free text.
     #[serde(default)]
     pub description: String,
-    /// Sample period [s].
+    /// Sample period \[s\].
     pub dt: f64,
     /// Initial configuration (sample 0, not solved); `None`: the IK of the path's first pose.
     pub q0: Option<Vec<f64>>,
@@ -323,9 +323,9 @@ pub struct RobotSpec {
     pub root: Option<String>,
     /// Tip link (URDF).
     pub tip: Option<String>,
-    /// Link lengths [m] of a planar built-in (overrides the default 0.5 m links).
+    /// Link lengths \[m\] of a planar built-in (overrides the default 0.5 m links).
     pub lengths: Option<Vec<f64>>,
-    /// Collision radius r_b [m] of links that have none in their description (URDF mesh or box
+    /// Collision radius r_b \[m\] of links that have none in their description (URDF mesh or box
     /// geometry); required when such links meet obstacles.
     pub link_radius: Option<f64>,
     /// Joints locked at a value [rad or m].
@@ -349,7 +349,7 @@ pub struct RobotSpec {
 pub struct TaskSpec {
     /// `planar`, `position` or `pose`.
     pub kind: Task,
-    /// Desired orientation for pose tasks as roll, pitch, yaw [rad] (default: the initial one).
+    /// Desired orientation for pose tasks as roll, pitch, yaw \[rad\] (default: the initial one).
     pub rpy: Option<[f64; 3]>,
 }
 
@@ -359,11 +359,11 @@ pub struct TaskSpec {
 pub enum PathSpec {
     /// Straight line with a trapezoidal velocity profile.
     Line {
-        /// Start [m] (2 or 3 coordinates).
+        /// Start \[m\] (2 or 3 coordinates).
         from: Vec<f64>,
-        /// End [m].
+        /// End \[m\].
         to: Vec<f64>,
-        /// Duration [s].
+        /// Duration \[s\].
         duration: f64,
         /// Acceleration fraction of the duration (default 0.25).
         #[serde(default = "quarter")]
@@ -371,23 +371,23 @@ pub enum PathSpec {
         /// Deceleration fraction of the duration (default 0.25).
         #[serde(default = "quarter")]
         decel: f64,
-        /// Start orientation as roll, pitch, yaw [rad] (pose tasks; give both or neither of
+        /// Start orientation as roll, pitch, yaw \[rad\] (pose tasks; give both or neither of
         /// `from_rpy`, `to_rpy`): slerped to `to_rpy` with the position's profile.
         from_rpy: Option<[f64; 3]>,
-        /// End orientation as roll, pitch, yaw [rad].
+        /// End orientation as roll, pitch, yaw \[rad\].
         to_rpy: Option<[f64; 3]>,
     },
     /// Circle at constant speed.
     Circle {
-        /// Centre [m].
+        /// Centre \[m\].
         center: Vec<f64>,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Speed [m/s].
+        /// Speed \[m/s\].
         speed: f64,
         /// Laps.
         laps: f64,
-        /// Start angle [rad].
+        /// Start angle \[rad\].
         #[serde(default)]
         start_angle: f64,
         /// In-plane axes (default x and y of the base).
@@ -397,14 +397,14 @@ pub enum PathSpec {
     },
     /// Fixed point.
     Fixed {
-        /// The point [m].
+        /// The point \[m\].
         point: Vec<f64>,
-        /// Duration [s].
+        /// Duration \[s\].
         duration: f64,
     },
     /// User samples.
     Samples {
-        /// One point per solved sample [m].
+        /// One point per solved sample \[m\].
         points: Vec<Vec<f64>>,
     },
     /// Timed knots ([`Path::Poses`]).
@@ -421,11 +421,11 @@ pub enum PathSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KnotSpec {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Position [m] (2 or 3 coordinates).
+    /// Position \[m\] (2 or 3 coordinates).
     pub xyz: Vec<f64>,
-    /// Orientation as roll, pitch, yaw [rad]: on every knot (pose tasks) or on none.
+    /// Orientation as roll, pitch, yaw \[rad\]: on every knot (pose tasks) or on none.
     pub rpy: Option<[f64; 3]>,
 }
 
@@ -524,7 +524,7 @@ pub enum TermSpec {
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct FigureSpec {
-    /// Time between drawn arm configurations [s] (default: about 12 snapshots).
+    /// Time between drawn arm configurations \[s\] (default: about 12 snapshots).
     pub every: Option<f64>,
     /// Draw only the first `window` seconds (e.g. one lap of a cyclic path).
     pub window: Option<f64>,
@@ -539,7 +539,7 @@ pub struct Built {
     pub settings: Settings,
     /// The path.
     pub path: Path,
-    /// Sample period [s].
+    /// Sample period \[s\].
     pub dt: f64,
     /// Initial configuration.
     pub q0: Vec<f64>,

@@ -76,7 +76,7 @@ fn shape_support(shape: &Shape, d: &Vec3<f64>) -> Vec3<f64> {
     }
 }
 
-/// Signed distance [m] from point `p` (shape frame) to the solid `shape`: the distance when outside,
+/// Signed distance \[m\] from point `p` (shape frame) to the solid `shape`: the distance when outside,
 /// minus the depth (distance to the boundary) when inside. Exact (closed form, or over the hull's
 /// triangles and facet planes).
 pub fn point_shape_signed_distance(shape: &Shape, p: &Vec3<f64>) -> f64 {
@@ -195,7 +195,7 @@ pub(crate) fn convex_signed_distance<G1: SupportMap + ?Sized, G2: SupportMap + ?
     }
 }
 
-/// Signed distance [m] between two placed bodies (see the [module documentation](self)).
+/// Signed distance \[m\] between two placed bodies (see the [module documentation](self)).
 pub fn placed_signed_distance(x: &Placed<'_>, y: &Placed<'_>) -> f64 {
     match (x, y) {
         (Placed::Capsule { a, b, radius: r1 }, Placed::Capsule { a: c, b: d, radius: r2 }) => {

@@ -1,7 +1,7 @@
 //! The certified enclosing fit behind the guaranteed margin
 //! ([`crate::avoidance::constraint::MarginMode::Guaranteed`]): a superquadric `S'` of the obstacle's own form and
 //! exponents whose solid contains the `ds`-offset of the obstacle's solid, so that `S'(X) ≥ 0` implies
-//! Euclidean clearance `≥ ds` [m].
+//! Euclidean clearance `≥ ds` \[m\].
 //!
 //! Frames and units: everything is in the obstacle frame (metres); normals `n` are unit vectors of
 //! that frame; planar forms work in the plane `z = 0` (normals `n_z = 0`, the solids are prisms along
@@ -169,7 +169,7 @@ fn norm(v: [f64; 3]) -> f64 {
 struct Ratio<'a> {
     planar: bool,
     ds: f64,
-    /// Lipschitz constants (circumradii) of `h_T` and `h_B` [m].
+    /// Lipschitz constants (circumradii) of `h_T` and `h_B` \[m\].
     r_t: f64,
     r_b: f64,
     support_t: &'a dyn Fn([f64; 3]) -> f64,

@@ -2,11 +2,11 @@
 //! every sample).
 //!
 //! A [`Pose`] places an obstacle frame in the base frame: `x_base = R·x_obstacle + t`. A [`Motion`]
-//! gives the pose at time `t` [s]; built-in motions are [`Static`], [`CosineBlend`] (the reference
+//! gives the pose at time `t` \[s\]; built-in motions are [`Static`], [`CosineBlend`] (the reference
 //! scenarios' moving rectangle), piecewise-linear [`Waypoints`] and [`SampledMotion`] (sensed poses
 //! replayed as a sensor reports them: zero-order hold, optional report rate and seeded Gaussian
 //! noise; loaded from CSV or built from samples in memory). Time-varying motions interpolate
-//! [`PoseParams`] — translation `xyz` [m] and URDF roll-pitch-yaw angles `rpy` [rad],
+//! [`PoseParams`] — translation `xyz` \[m\] and URDF roll-pitch-yaw angles `rpy` \[rad\],
 //! `R = Rz(yaw)·Ry(pitch)·Rx(roll)` — component by component. For planar poses (roll = pitch = 0)
 //! this is exactly the interpolation of `(x, y, angle)` used by the paper notes; in 3-D it is a smooth
 //! path between the end orientations but not the shortest (geodesic) one.
@@ -22,27 +22,27 @@ use crate::scalar::{Vec3, rpy_matrix};
 pub use crate::kinematics::pose::Pose;
 
 impl Pose {
-    /// The pose of the parameters `xyz` [m], `rpy` [rad] (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`).
+    /// The pose of the parameters `xyz` \[m\], `rpy` \[rad\] (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`).
     pub fn from_params(p: &PoseParams) -> Pose {
         Pose { rotation: rpy_matrix(p.rpy), translation: p.xyz }
     }
 }
 
-/// Interpolable pose parameters: translation `xyz` [m] and URDF roll-pitch-yaw `rpy` [rad]
+/// Interpolable pose parameters: translation `xyz` \[m\] and URDF roll-pitch-yaw `rpy` \[rad\]
 /// (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`). A planar pose `(x, y, angle)` is `xyz = (x, y, 0)`,
 /// `rpy = (0, 0, angle)`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoseParams {
-    /// Translation [m].
+    /// Translation \[m\].
     pub xyz: [f64; 3],
-    /// Roll, pitch, yaw [rad].
+    /// Roll, pitch, yaw \[rad\].
     #[serde(default)]
     pub rpy: [f64; 3],
 }
 
 impl PoseParams {
-    /// The planar parameters: centre `(x, y)` [m], angle about z [rad].
+    /// The planar parameters: centre `(x, y)` \[m\], angle about z \[rad\].
     pub fn planar(x: f64, y: f64, angle: f64) -> PoseParams {
         PoseParams { xyz: [x, y, 0.0], rpy: [0.0, 0.0, angle] }
     }
@@ -71,7 +71,7 @@ impl PoseParams {
 /// Object-safe (use `Box<dyn Motion>` / `Arc<dyn Motion>`); `t` is the time in seconds, the sample
 /// `k` being evaluated at `t_k = k·dt`.
 pub trait Motion: Send + Sync + std::fmt::Debug {
-    /// The obstacle frame's pose in the base frame at time `t` [s].
+    /// The obstacle frame's pose in the base frame at time `t` \[s\].
     fn pose(&self, t: f64) -> Pose;
 }
 
@@ -99,7 +99,7 @@ pub struct CosineBlend {
 }
 
 impl CosineBlend {
-    /// A blend from `from` at `t0` to `to` at `t1` [s]; needs finite parameters and `t1 > t0`.
+    /// A blend from `from` at `t0` to `to` at `t1` \[s\]; needs finite parameters and `t1 > t0`.
     pub fn new(from: PoseParams, to: PoseParams, t0: f64, t1: f64) -> Result<CosineBlend> {
         from.check("from")?;
         to.check("to")?;
@@ -128,7 +128,7 @@ impl CosineBlend {
         0.5 - 0.5 * (std::f64::consts::PI * u).cos()
     }
 
-    /// The interpolated parameters at `t` [s].
+    /// The interpolated parameters at `t` \[s\].
     pub fn params(&self, t: f64) -> PoseParams {
         self.from.lerp(&self.to, self.blend(t))
     }
@@ -143,7 +143,7 @@ impl CosineBlend {
         &self.to
     }
 
-    /// Start and end times `(t0, t1)` [s].
+    /// Start and end times `(t0, t1)` \[s\].
     pub fn times(&self) -> (f64, f64) {
         (self.t0, self.t1)
     }
@@ -156,7 +156,7 @@ impl Motion for CosineBlend {
 }
 
 /// Piecewise-linear interpolation of [`PoseParams`] between waypoints at strictly increasing times
-/// [s]; the first (last) pose is held before the first (after the last) time.
+/// \[s\]; the first (last) pose is held before the first (after the last) time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Waypoints {
     times: Vec<f64>,
@@ -191,7 +191,7 @@ impl Waypoints {
         Ok(Waypoints { times, poses })
     }
 
-    /// The interpolated parameters at `t` [s].
+    /// The interpolated parameters at `t` \[s\].
     pub fn params(&self, t: f64) -> PoseParams {
         let n = self.times.len();
         if n == 1 || t <= self.times[0] {
@@ -206,7 +206,7 @@ impl Waypoints {
         self.poses[k - 1].lerp(&self.poses[k], (t - ta) / (tb - ta))
     }
 
-    /// The waypoint times [s].
+    /// The waypoint times \[s\].
     pub fn times(&self) -> &[f64] {
         &self.times
     }
@@ -239,14 +239,14 @@ pub enum MotionSpec {
         from: PoseParams,
         /// Pose at and after `t1`.
         to: PoseParams,
-        /// Start time [s].
+        /// Start time \[s\].
         t0: f64,
-        /// End time [s], `> t0`.
+        /// End time \[s\], `> t0`.
         t1: f64,
     },
     /// [`Waypoints`].
     Waypoints {
-        /// Strictly increasing times [s].
+        /// Strictly increasing times \[s\].
         times: Vec<f64>,
         /// One pose per time.
         poses: Vec<PoseParams>,
@@ -257,9 +257,9 @@ pub enum MotionSpec {
         /// to the scenario file's folder ([`MotionSpec::resolve_files`]); otherwise to the current
         /// directory.
         file: PathBuf,
-        /// Sensor report rate [Hz] (default: a report at every CSV sample).
+        /// Sensor report rate \[Hz\] (default: a report at every CSV sample).
         rate_hz: Option<f64>,
-        /// Standard deviation [m] of the Gaussian noise on each translation coordinate (default 0).
+        /// Standard deviation \[m\] of the Gaussian noise on each translation coordinate (default 0).
         #[serde(default)]
         noise: f64,
         /// Seed of the noise (default 0).
@@ -310,7 +310,7 @@ impl MotionSpec {
     }
 }
 
-/// Times closer than this [s] (or report indices closer than this fraction of a report period) count
+/// Times closer than this \[s\] (or report indices closer than this fraction of a report period) count
 /// as equal, so that `t = k·dt` computed in floating point does not miss the sample or report it
 /// lands on.
 const TIME_TOLERANCE: f64 = 1e-9;
@@ -325,7 +325,7 @@ pub const SAMPLES_HEADER: &str = "t,x,y,z,roll,pitch,yaw";
 /// * **Report rate** ([`SampledMotion::with_rate`], `rate_hz` = `f`): the sensor reports only at
 ///   `τⱼ = j / f`, `j = 0, 1, …`; the pose at `t` is the zero-order hold of the samples at the last
 ///   report time `τ = ⌊t f⌋ / f`, held until the next report.
-/// * **Noise** ([`SampledMotion::with_noise`], σ [m], seed): each report `j` (the sample index `i`
+/// * **Noise** ([`SampledMotion::with_noise`], σ \[m\], seed): each report `j` (the sample index `i`
 ///   without a rate) is offset in translation by `n ~ N(0, σ² I₃)`, independent per report. The offset
 ///   is a pure function of `(seed, j)` — ChaCha8 seeded with `seed`, stream `j`, Box–Muller on its
 ///   uniforms — so that `pose(t)` takes `&self`, repeats exactly, and every evaluation within one
@@ -343,7 +343,7 @@ pub struct SampledMotion {
 }
 
 impl SampledMotion {
-    /// Samples `poses[i]` at `times[i]` [s]: at least one, equal lengths, finite values, times strictly
+    /// Samples `poses[i]` at `times[i]` \[s\]: at least one, equal lengths, finite values, times strictly
     /// increasing. No report rate, no noise.
     pub fn new(times: Vec<f64>, poses: Vec<PoseParams>) -> Result<SampledMotion> {
         if times.is_empty() {
@@ -368,8 +368,8 @@ impl SampledMotion {
     }
 
     /// Parses CSV text: the header [`SAMPLES_HEADER`] (`t,x,y,z,roll,pitch,yaw`, spaces around the
-    /// commas allowed), then one sample per line — `t` [s] strictly increasing, `x, y, z` [m],
-    /// `roll, pitch, yaw` [rad] — with blank lines and `#` comments (whole lines or line ends) allowed.
+    /// commas allowed), then one sample per line — `t` \[s\] strictly increasing, `x, y, z` \[m\],
+    /// `roll, pitch, yaw` \[rad\] — with blank lines and `#` comments (whole lines or line ends) allowed.
     /// `source` names the text in errors (the file name); errors give the 1-based line number.
     pub fn parse_csv(text: &str, source: &str) -> Result<SampledMotion> {
         let mut header = false;
@@ -445,7 +445,7 @@ impl SampledMotion {
         SampledMotion::parse_csv(&text, &path.display().to_string())
     }
 
-    /// The sensor reports at `rate_hz` [Hz] (finite, > 0) only.
+    /// The sensor reports at `rate_hz` \[Hz\] (finite, > 0) only.
     pub fn with_rate(mut self, rate_hz: f64) -> Result<SampledMotion> {
         if !(rate_hz > 0.0 && rate_hz.is_finite()) {
             return Err(Error::parameter("rate_hz", rate_hz, "a finite report rate > 0 [Hz]"));
@@ -454,7 +454,7 @@ impl SampledMotion {
         Ok(self)
     }
 
-    /// Each report gets a Gaussian translation offset of standard deviation `std_dev` [m] per
+    /// Each report gets a Gaussian translation offset of standard deviation `std_dev` \[m\] per
     /// coordinate (finite, ≥ 0; 0: none), drawn from `seed`.
     pub fn with_noise(mut self, std_dev: f64, seed: u64) -> Result<SampledMotion> {
         if !(std_dev >= 0.0 && std_dev.is_finite()) {
@@ -465,7 +465,7 @@ impl SampledMotion {
         Ok(self)
     }
 
-    /// The sample times [s].
+    /// The sample times \[s\].
     pub fn times(&self) -> &[f64] {
         &self.times
     }
@@ -475,17 +475,17 @@ impl SampledMotion {
         &self.poses
     }
 
-    /// The report rate [Hz], if any.
+    /// The report rate \[Hz\], if any.
     pub fn rate_hz(&self) -> Option<f64> {
         self.rate_hz
     }
 
-    /// The index of the sample held at time `t` [s]: the last with `tᵢ ≤ t`, or 0.
+    /// The index of the sample held at time `t` \[s\]: the last with `tᵢ ≤ t`, or 0.
     pub fn sample_index(&self, t: f64) -> usize {
         self.times.partition_point(|&ti| ti <= t + TIME_TOLERANCE).saturating_sub(1)
     }
 
-    /// The report seen at time `t` [s]: its index `j` and time [s] (with a rate, `j = ⌊t f⌋ ≥ 0` at
+    /// The report seen at time `t` \[s\]: its index `j` and time \[s\] (with a rate, `j = ⌊t f⌋ ≥ 0` at
     /// `j / f`; without, the held sample `i` at `tᵢ`).
     pub fn report(&self, t: f64) -> (u64, f64) {
         match self.rate_hz {
@@ -500,7 +500,7 @@ impl SampledMotion {
         }
     }
 
-    /// The noise offset [m] of report `j`: `N(0, σ² I₃)` from ChaCha8 (seed, stream `j`), Box–Muller.
+    /// The noise offset \[m\] of report `j`: `N(0, σ² I₃)` from ChaCha8 (seed, stream `j`), Box–Muller.
     pub fn noise_offset(&self, report: u64) -> Vec3<f64> {
         if self.noise == 0.0 {
             return [0.0; 3];

@@ -44,26 +44,26 @@ pub const MAX_EXPONENT_N: u32 = 64;
 pub enum Superquadric {
     /// Ellipsoid (Appendix A, first form): `S = (x/a)² + (y/b)² + (z/c)² − 1`.
     Ellipsoid {
-        /// Semi-axis along x [m].
+        /// Semi-axis along x \[m\].
         a: f64,
-        /// Semi-axis along y [m].
+        /// Semi-axis along y \[m\].
         b: f64,
-        /// Semi-axis along z [m].
+        /// Semi-axis along z \[m\].
         c: f64,
     },
     /// Sphere of radius `r`: `S = (x² + y² + z²)/r² − 1` (the ellipsoid with `a = b = c = r`).
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         r: f64,
     },
     /// Box-like superquadric with equal exponents (Appendix A, second form):
     /// `S = (x/a)^{2n} + (y/b)^{2n} + (z/c)^{2n} − 1`. Inscribed in the box `|x| ≤ a, |y| ≤ b, |z| ≤ c`.
     Even {
-        /// Semi-axis along x [m].
+        /// Semi-axis along x \[m\].
         a: f64,
-        /// Semi-axis along y [m].
+        /// Semi-axis along y \[m\].
         b: f64,
-        /// Semi-axis along z [m].
+        /// Semi-axis along z \[m\].
         c: f64,
         /// Exponent index: the power is `2n`, `n ≥ 1`.
         n: u32,
@@ -71,9 +71,9 @@ pub enum Superquadric {
     /// Cylinder-like superquadric of axis z (Appendix A, third form):
     /// `S = (x/r)² + (y/r)² + (z/h)^{2n} − 1`.
     Cylindrical {
-        /// Radius [m].
+        /// Radius \[m\].
         r: f64,
-        /// Half-height along z [m].
+        /// Half-height along z \[m\].
         h: f64,
         /// Exponent index of the z term: the power is `2n`, `n ≥ 1`.
         n: u32,
@@ -81,11 +81,11 @@ pub enum Superquadric {
     /// General superquadric (Appendix A, fourth form):
     /// `S = (x/a)^{2l} + (y/b)^{2m} + (z/c)^{2n} − 1`.
     General {
-        /// Semi-axis along x [m].
+        /// Semi-axis along x \[m\].
         a: f64,
-        /// Semi-axis along y [m].
+        /// Semi-axis along y \[m\].
         b: f64,
-        /// Semi-axis along z [m].
+        /// Semi-axis along z \[m\].
         c: f64,
         /// Exponent index of the x term (power `2l`, `l ≥ 1`).
         l: u32,
@@ -98,13 +98,13 @@ pub enum Superquadric {
     /// `S = (x/a)^{2n} + (y/(m x + d))^{2n} + (z/c)^{2n} − 1`. The y half-width `m x + d` varies
     /// linearly along x; it must stay positive over `|x| ≤ a`, i.e. `d > |m| a`.
     Trapezoid {
-        /// Semi-axis along x [m].
+        /// Semi-axis along x \[m\].
         a: f64,
         /// Slope of the y half-width along x (dimensionless).
         m: f64,
-        /// y half-width at `x = 0` [m].
+        /// y half-width at `x = 0` \[m\].
         d: f64,
-        /// Semi-axis along z [m].
+        /// Semi-axis along z \[m\].
         c: f64,
         /// Exponent index: the power is `2n`, `n ≥ 1`.
         n: u32,
@@ -115,13 +115,13 @@ pub enum Superquadric {
     Pyramid {
         /// Slope of the x half-width along z (dimensionless).
         m1: f64,
-        /// x half-width at `z = 0` [m].
+        /// x half-width at `z = 0` \[m\].
         d1: f64,
         /// Slope of the y half-width along z (dimensionless).
         m2: f64,
-        /// y half-width at `z = 0` [m].
+        /// y half-width at `z = 0` \[m\].
         d2: f64,
-        /// Semi-axis along z [m].
+        /// Semi-axis along z \[m\].
         c: f64,
         /// Exponent index: the power is `2n`, `n ≥ 1`.
         n: u32,
@@ -132,42 +132,42 @@ pub enum Superquadric {
     Cone {
         /// Slope of the radius along z (dimensionless).
         m: f64,
-        /// Radius at `z = 0` [m].
+        /// Radius at `z = 0` \[m\].
         d: f64,
-        /// Semi-axis along z [m].
+        /// Semi-axis along z \[m\].
         c: f64,
         /// Exponent index of the z term: the power is `2n`, `n ≥ 1`.
         n: u32,
     },
     /// Planar ellipse (z ignored): `S = (x/a)² + (y/b)² − 1`.
     Ellipse {
-        /// Semi-axis along x [m].
+        /// Semi-axis along x \[m\].
         a: f64,
-        /// Semi-axis along y [m].
+        /// Semi-axis along y \[m\].
         b: f64,
     },
     /// Planar circle of radius `r` (z ignored): `S = (x² + y²)/r² − 1` (the paper's circular obstacle).
     Circle {
-        /// Radius [m].
+        /// Radius \[m\].
         r: f64,
     },
     /// Planar super-ellipse (z ignored): `S = (x/a)^{2n} + (y/b)^{2n} − 1`. The paper's rectangle
     /// (eq. 58) is `n = 4` (power 8); it is inscribed in the rectangle `|x| ≤ a, |y| ≤ b`.
     SuperEllipse {
-        /// Semi-axis along x [m].
+        /// Semi-axis along x \[m\].
         a: f64,
-        /// Semi-axis along y [m].
+        /// Semi-axis along y \[m\].
         b: f64,
         /// Exponent index: the power is `2n`, `n ≥ 1`.
         n: u32,
     },
     /// Planar trapezoid (z ignored): `S = (x/a)^{2n} + (y/(m x + d))^{2n} − 1`, with `d > |m| a`.
     Trapezoid2d {
-        /// Semi-axis along x [m].
+        /// Semi-axis along x \[m\].
         a: f64,
         /// Slope of the y half-width along x (dimensionless).
         m: f64,
-        /// y half-width at `x = 0` [m].
+        /// y half-width at `x = 0` \[m\].
         d: f64,
         /// Exponent index: the power is `2n`, `n ≥ 1`.
         n: u32,
@@ -212,7 +212,7 @@ fn sq<T: Scalar>(u: T) -> T {
 }
 
 impl Superquadric {
-    /// The surface function `S(X)` at the point `X = (x, y, z)` given in the **obstacle frame** [m]:
+    /// The surface function `S(X)` at the point `X = (x, y, z)` given in the **obstacle frame** \[m\]:
     /// negative inside, zero on the surface, positive outside (eq. 36). Dimensionless.
     ///
     /// Generic over [`Scalar`], so that it can be differentiated twice through the kinematics. Parameters
@@ -300,7 +300,7 @@ impl Superquadric {
         )
     }
 
-    /// Half-extents `[hx, hy, hz]` [m] of an axis-aligned box of the obstacle frame containing the
+    /// Half-extents `[hx, hy, hz]` \[m\] of an axis-aligned box of the obstacle frame containing the
     /// shape (tight for untapered forms; for tapers the largest half-width, e.g. `d + |m| a`). Planar
     /// forms return `hz = +∞` (they are prisms along z).
     pub fn half_extents(&self) -> [f64; 3] {
@@ -487,7 +487,7 @@ impl Superquadric {
         }
     }
 
-    /// The shape with a metric margin `ds ≥ 0` [m]: every semi-axis, radius, half-height and taper
+    /// The shape with a metric margin `ds ≥ 0` \[m\]: every semi-axis, radius, half-height and taper
     /// offset `d` increased by `ds` (slopes and exponents unchanged). The result is validated.
     ///
     /// This replaces the paper's `−S + d_s²` margin of eq. 37, which adds metres squared to a
@@ -585,7 +585,7 @@ impl Quadric {
     }
 
     /// The quadric expressed in the base frame, for an obstacle frame placed at `rotation` (rows; maps
-    /// obstacle-frame coordinates to base coordinates) and `translation` [m]: with
+    /// obstacle-frame coordinates to base coordinates) and `translation` \[m\]: with
     /// `X_local = Rᵀ(X − t)`, `Q' = R Q Rᵀ`, `B' = R B − 2 Q' t`, `C' = tᵀ Q' t − (R B)ᵀ t + C`.
     pub fn transformed(&self, rotation: &Mat3<f64>, translation: &Vec3<f64>) -> Quadric {
         let r = rotation;
@@ -693,7 +693,7 @@ impl Superquadric {
         Ok(out)
     }
 
-    /// A lower bound `ρ` [m] on the inradius about the origin: the ball (disc for planar forms) of
+    /// A lower bound `ρ` \[m\] on the inradius about the origin: the ball (disc for planar forms) of
     /// radius `ρ` lies in the solid `S ≤ 0`. Every form contains the ellipsoid with its smallest
     /// half-widths (a power `2n ≥ 2` of a number in `[−1, 1]` is at most its square), so `ρ` is the
     /// smallest semi-axis, radius, half-height or tapered half-width (`d − |m|·extent`).
@@ -713,7 +713,7 @@ impl Superquadric {
         }
     }
 
-    /// The gauge (Minkowski functional) of the solid at `x` (obstacle frame [m]):
+    /// The gauge (Minkowski functional) of the solid at `x` (obstacle frame \[m\]):
     /// `γ(x) = min { t > 0 : S(x / t) ≤ 0 }`, so `S(x) ≤ 0 ⇔ γ(x) ≤ 1`, and `γ` is positively
     /// homogeneous. For a convex solid containing the ball of radius `ρ` ([`Self::inradius_bound`]), `γ`
     /// is convex and `1/ρ`-Lipschitz. Closed form `(Σ |xᵢ/aᵢ|^{2n})^{1/2n}` for the single-exponent

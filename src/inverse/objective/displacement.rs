@@ -8,7 +8,7 @@ use super::quadratic::Quadratic;
 use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
 use crate::scalar::Scalar;
 
-/// `½ Σ μᵢ (qᵢ − qᵢ(k−1))²` [rad²].
+/// `½ Σ μᵢ (qᵢ − qᵢ(k−1))²` \[rad²\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct MinDisplacement {
     mu: Vec<f64>,

@@ -44,7 +44,7 @@ pub struct TermContext<'a, T> {
     pub frames: &'a [Frame<T>],
     /// The previous sample's solution `q(k − 1)` (equal to `q₀` at the first sample).
     pub q_prev: &'a [f64],
-    /// Sample time `t_k` [s].
+    /// Sample time `t_k` \[s\].
     pub t: f64,
     /// The robot.
     pub chain: &'a Chain,
@@ -55,7 +55,7 @@ pub struct TermContext<'a, T> {
 pub struct SampleInfo<'a> {
     /// Sample index `k`.
     pub k: usize,
-    /// Sample time `t_k` [s].
+    /// Sample time `t_k` \[s\].
     pub t: f64,
     /// The previous sample's solution.
     pub q_prev: &'a [f64],

@@ -6,7 +6,7 @@ use super::quadratic::Quadratic;
 use super::{Accumulator, FrameDerivatives, Term, TermContext, check_weights};
 use crate::scalar::Scalar;
 
-/// `½ Σ wᵢ (qᵢ − q_restᵢ)²` [rad²].
+/// `½ Σ wᵢ (qᵢ − q_restᵢ)²` \[rad²\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Posture {
     weights: Vec<f64>,
