@@ -1,7 +1,9 @@
 //! The `elude` command-line program: runs scenarios and the reference suite, inspects robots.
 //!
-//! `elude` with no arguments runs the built-in reference suite on the embedded planar 4R and writes
-//! every run's `summary.json`, `trajectory.csv` and figures under `elude-out/<scenario>/<variant>/`.
+//! `elude` with no arguments runs the built-in scenarios' main variants in parallel (`elude suite
+//! --all`: every variant) and writes every run's `summary.json`, `trajectory.csv`, figures and 3-D
+//! view (`view.html`) under `elude-out/<scenario>/<variant>/`; it prints the table, one verdict per
+//! scenario and where the outputs are. A progress bar shows on stderr when it is a terminal.
 
 use std::fs;
 use std::io::{IsTerminal, Write};
@@ -29,7 +31,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run the built-in reference suite (the default).
+    /// Run the built-in scenarios (the default): their main variants, or every variant with --all.
     Suite {
         /// Output folder.
         #[arg(long, default_value = "elude-out")]

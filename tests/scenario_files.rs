@@ -73,3 +73,28 @@ fn every_builtin_scenario_and_variant_resolves_and_builds() {
         }
     }
 }
+
+/// `main` lists the variants `elude suite` runs, in its order; without it every variant is main; a
+/// name that is no variant, or a value that is no list, is an error naming the valid variants.
+#[test]
+fn main_variants_are_checked_and_kept_in_order() {
+    let with_main =
+        |main: &str| format!("main = {main}\n{BASE}\n[variants.slow]\nsolver = {{ n_max = 80 }}\n");
+    let f = ScenarioFile::parse(&with_main(r#"["slow", "fast"]"#), "t", None).unwrap();
+    assert_eq!(f.main_variants(), ["slow", "fast"]);
+    assert_eq!(f.variant_names(), ["fast", "slow"]);
+    let f = ScenarioFile::parse(BASE, "t", None).unwrap();
+    assert_eq!(f.main_variants(), f.variant_names());
+    let e = ScenarioFile::parse(&with_main(r#"["fast", "quick"]"#), "t", None).unwrap_err().to_string();
+    assert!(e.contains("\"quick\"") && e.contains("valid: fast, slow"), "{e}");
+    let e = ScenarioFile::parse(&with_main(r#""fast""#), "t", None).unwrap_err().to_string();
+    assert!(e.contains("expected a list of variant names"), "{e}");
+    // Every built-in scenario's main variants are among its variants and include `avoid` when it has one.
+    for f in suite::builtins().unwrap() {
+        let main = f.main_variants();
+        assert!(!main.is_empty(), "{}", f.name);
+        if f.variant_names().contains(&"avoid") {
+            assert!(main.contains(&"avoid"), "{}: {main:?}", f.name);
+        }
+    }
+}
