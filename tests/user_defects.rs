@@ -18,6 +18,7 @@ dt = 0.001
 q0 = [0.0, 0.3, 0.6]
 [robot]
 urdf = "mesh_arm.urdf"
+geometry = "segments"   # the link_radius rule is the segment model's
 [task]
 kind = "position"
 [path]
