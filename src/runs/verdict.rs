@@ -1,5 +1,6 @@
 //! One line in words per scenario, built from the summaries of its runs: whether the arm stayed clear
-//! of the obstacles (and what happens without avoidance), whether the tip tracked the path, and
+//! of the obstacles (and what happens without avoidance) and of itself (when self-collision is
+//! monitored), whether the tip tracked the path, and
 //! whether the joints stayed within their limits. Every problem a summary records is named with its
 //! variant: a collision, samples that did not converge, a lagging tip, an unreachable target, a
 //! broken joint limit. Distances in metres.
@@ -30,6 +31,9 @@ pub fn verdict(runs: &[Summary]) -> String {
         Some(c) => parts.push(format!("the arm collides ({} at worst)", signed(c))),
         None => parts.push(format!("no obstacle; {}", tracking(reference))),
     }
+    if let Some(c) = reference.self_clearance_min {
+        parts.push(self_clearance(c, reference.self_clearance_pair.as_deref()));
+    }
     if reference.clearance_min.is_some() {
         parts.push(tracking(reference));
     }
@@ -51,6 +55,12 @@ pub fn verdict(runs: &[Summary]) -> String {
         .collect();
     if !others.is_empty() {
         parts.push(others.join(", "));
+    }
+    // The arm meeting itself in the other runs.
+    for s in runs.iter().filter(|s| !std::ptr::eq(*s, reference)) {
+        if let Some(c) = s.self_clearance_min.filter(|c| *c < 0.0) {
+            parts.push(format!("{}: {}", s.variant, self_clearance(c, s.self_clearance_pair.as_deref())));
+        }
     }
     // Problems of any run, by variant.
     for s in runs {
@@ -77,6 +87,16 @@ pub fn verdict(runs: &[Summary]) -> String {
         }
     }
     parts.join("; ")
+}
+
+/// The self-clearance in words, with the pair of links where it was smallest.
+fn self_clearance(c: f64, pair: Option<&str>) -> String {
+    let at = pair.map_or(String::new(), |p| format!(", {p}"));
+    if c >= 0.0 {
+        format!("no self-collision, minimum self-clearance {}{at}", metres(c))
+    } else {
+        format!("the arm hits itself ({}{at})", signed(c))
+    }
 }
 
 /// Whether a run's commands broke a joint limit.
@@ -173,6 +193,10 @@ mod tests {
             velocity_reversals: 0,
             time_per_sample_p99_us: 1.0,
             time_per_sample_max_us: 1.0,
+            self_clearance_min: None,
+            self_clearance_pair: None,
+            q0: vec![0.0; 4],
+            q0_source: crate::runs::scenario::StartSource::Given,
         }
     }
 
@@ -210,6 +234,19 @@ mod tests {
         let v = verdict(&[summary("newton", None), summary("posture", None)]);
         assert!(v.starts_with("no obstacle; largest tip error 5.0e-7 m; posture: largest tip error"), "{v}");
         assert_eq!(verdict(&[]), "no run");
+    }
+
+    #[test]
+    fn self_collision_is_reported_for_every_run() {
+        let mut avoid = summary("avoid", None);
+        avoid.self_clearance_min = Some(0.083);
+        avoid.self_clearance_pair = Some("base – tool".into());
+        let mut free = summary("no_self", None);
+        free.self_clearance_min = Some(-0.026);
+        free.self_clearance_pair = Some("base – tool".into());
+        let v = verdict(&[avoid, free]);
+        assert!(v.contains("no self-collision, minimum self-clearance 0.083 m, base – tool"), "{v}");
+        assert!(v.contains("no_self: the arm hits itself (−0.026 m, base – tool)"), "{v}");
     }
 
     #[test]
