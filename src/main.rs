@@ -124,7 +124,7 @@ enum Command {
         /// Root link (default: the tree's root); the target is in its frame.
         #[arg(long)]
         root: Option<String>,
-        /// Target pose: x,y,z [m], roll,pitch,yaw [rad] (URDF convention R = Rz(yaw)·Ry(pitch)·Rx(roll)).
+        /// Target pose: x,y,z \[m\], roll,pitch,yaw \[rad\] (URDF convention R = Rz(yaw)·Ry(pitch)·Rx(roll)).
         #[arg(
             long,
             value_delimiter = ',',
@@ -133,16 +133,16 @@ enum Command {
             value_name = "X,Y,Z,ROLL,PITCH,YAW"
         )]
         pose: Vec<f64>,
-        /// Target position: x,y,z [m] (3-D position task), or x,y [m] (planar task, the base's x-y plane).
+        /// Target position: x,y,z \[m\] (3-D position task), or x,y \[m\] (planar task, the base's x-y plane).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = coordinate, value_name = "X,Y,Z")]
         position: Vec<f64>,
         /// Seed configuration, one value per joint [rad or m] (default: the middle of every range).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = joint_value)]
         seed: Vec<f64>,
-        /// Time budget [ms].
+        /// Time budget \[ms\].
         #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
         timeout_ms: f64,
-        /// Largest accepted position error [m] and orientation error [rad].
+        /// Largest accepted position error \[m\] and orientation error \[rad\].
         #[arg(long, default_value_t = 1e-5, allow_hyphen_values = true)]
         tolerance: f64,
         /// Also stop after this many attempts (the first from the seed, the others from random

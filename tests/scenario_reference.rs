@@ -186,6 +186,8 @@ fn top_level_and_simple_tables() {
         ("solver", "## `[solver]`"),
         ("limits", "## `[limits]`"),
         ("figures", "## `[figures]`"),
+        ("start", "## `[start]`"),
+        ("self_collision", "## `[self_collision]`"),
         ("obstacles.0", "## `[[obstacles]]`"),
         ("obstacles.0.pose", "### `pose`"),
         ("obstacles.0.constraints.0", "### `obstacles.constraints`"),
@@ -201,6 +203,7 @@ fn closed_choices_are_listed_in_their_rows() {
     };
     for (path, heading, key) in [
         ("task.kind", "## `[task]`", "kind"),
+        ("robot.geometry", "## `[robot]`", "geometry"),
         ("solver.rule", "## `[solver]`", "rule"),
         ("solver.jacobian", "## `[solver]`", "jacobian"),
         ("solver.warm_start", "## `[solver]`", "warm_start"),

@@ -21,7 +21,7 @@ pub struct Observation {
     /// Largest shortfall \[m\] of the exact clearance below the margin the constraints claim to keep, over
     /// the constraints that are satisfied (`h ≤ 0`); positive means the pseudo-distance over-promised.
     pub promise_gap: Option<f64>,
-    /// Exact self-clearance [m]: the smallest signed distance between the checked pairs of the arm's
+    /// Exact self-clearance \[m\]: the smallest signed distance between the checked pairs of the arm's
     /// own bodies ([`crate::avoidance::self_collision`]).
     pub self_clearance: Option<f64>,
     /// The body pair (indices into [`crate::avoidance::arm::ArmGeometry::bodies`]) at the

@@ -10,10 +10,10 @@
 //!
 //! # Constraint
 //!
-//! For capsules `i`, `j` with segments `sᵢ`, `sⱼ`, radii `rᵢ`, `rⱼ` and margin `d_s` [m], as the
+//! For capsules `i`, `j` with segments `sᵢ`, `sⱼ`, radii `rᵢ`, `rⱼ` and margin `d_s` \[m\], as the
 //! Euclidean obstacle construction (eq. 48):
 //!
-//! `h = (rᵢ + rⱼ + d_s)² − d²(sᵢ, sⱼ)` [m²],
+//! `h = (rᵢ + rⱼ + d_s)² − d²(sᵢ, sⱼ)` \[m²\],
 //!
 //! `d` the distance between the segments ([`crate::avoidance::pair_distance`]), so `h ≤ 0` exactly when
 //! the capsules are at least `d_s` apart. Each `h` goes through the penalty function; derivatives
@@ -51,7 +51,7 @@ pub struct SelfCollisionSpec {
     /// The penalty function (default `limited_internal` with `h0 = −0.01` m²).
     #[serde(default = "default_penalty")]
     pub penalty: Penalty,
-    /// Security margin d_s [m] between the capsules (default 0.01).
+    /// Security margin d_s \[m\] between the capsules (default 0.01).
     #[serde(default = "default_margin")]
     pub margin: f64,
     /// Link pairs never checked, besides adjacent links and the SRDF's.
@@ -154,7 +154,7 @@ pub struct SelfCollision {
 }
 
 impl SelfCollision {
-    /// The constraints between the checked capsule pairs of `geometry` with margin `margin` [m].
+    /// The constraints between the checked capsule pairs of `geometry` with margin `margin` \[m\].
     pub fn new(geometry: &ArmGeometry, filter: &PairFilter, margin: f64, penalty: Penalty) -> Result<Self> {
         penalty.validate().map_err(|e| e.within("self_collision"))?;
         if !(margin >= 0.0 && margin.is_finite()) {
@@ -437,7 +437,7 @@ impl SelfClearanceMonitor {
         &self.pairs
     }
 
-    /// The smallest signed distance [m] over the pairs at `frames`, and the pair (`None` without pairs).
+    /// The smallest signed distance \[m\] over the pairs at `frames`, and the pair (`None` without pairs).
     pub fn self_clearance(&self, frames: &[Frame<f64>]) -> Option<(f64, (usize, usize))> {
         let mut best: Option<(f64, (usize, usize))> = None;
         for &(x, y) in &self.pairs {

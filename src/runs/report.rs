@@ -48,7 +48,7 @@ pub struct Summary {
     pub clearance_initial: Option<f64>,
     /// Largest shortfall of the exact clearance below what the constraints promised \[m\].
     pub promise_gap_max: Option<f64>,
-    /// Smallest exact self-clearance over all samples [m] (negative: the arm hits itself); null
+    /// Smallest exact self-clearance over all samples \[m\] (negative: the arm hits itself); null
     /// when self-collision is not monitored.
     pub self_clearance_min: Option<f64>,
     /// The two links closest at the smallest self-clearance (`link_a – link_b`).
@@ -234,7 +234,7 @@ impl Summary {
 /// `initial_residual`: `‖ε‖₂` at the warm start; `limited`: the limits that acted, joined by `+`
 /// (`position`, `velocity`, `acceleration`, `scaled`; empty when none); `faults`: input faults
 /// (`target_refused`, `obstacle_stale`, `collision`, `self_collision`); `clearance` and
-/// `self_clearance` [m] the exact clearances to the obstacles and between the arm's own bodies. Sample 0 has status `start`, iterations 0 and
+/// `self_clearance` \[m\] the exact clearances to the obstacles and between the arm's own bodies. Sample 0 has status `start`, iterations 0 and
 /// empty residuals; missing clearances are empty.
 pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()> {
     let (n, m) = (traj.n, traj.m);
