@@ -78,7 +78,7 @@ use serde::Deserialize;
 use crate::control::path::Path;
 use crate::error::{Error, Result};
 use crate::inverse::extended::Problem;
-use crate::inverse::objective::{JointLimits, MinDisplacement, Objective, Posture};
+use crate::inverse::objective::{DynTerm, JointLimits, MinDisplacement, Objective, Posture};
 use crate::inverse::solver::{JacobianPolicy, Rule, Settings, WarmStart};
 use crate::inverse::task::Task;
 use crate::model::chain::Chain;
@@ -472,6 +472,21 @@ impl Default for SolverSpec {
     }
 }
 
+impl SolverSpec {
+    /// The solver settings (other fields at their [`Settings::default`]); not yet validated.
+    pub fn settings(&self) -> Settings {
+        Settings {
+            rule: self.rule,
+            eta: self.eta,
+            eps_lim: self.eps_lim,
+            n_max: self.n_max,
+            jacobian: self.jacobian,
+            warm_start: self.warm_start,
+            ..Settings::default()
+        }
+    }
+}
+
 fn yes() -> bool {
     true
 }
@@ -518,6 +533,50 @@ pub enum TermSpec {
         /// Per-joint weights (default all 1).
         weights: Option<Vec<f64>>,
     },
+}
+
+/// Why a [`TermSpec`] could not be built.
+#[derive(Debug)]
+pub enum TermError {
+    /// A per-joint field (`mu`, `weights`, `rest`) has `got` values instead of one per joint.
+    Length {
+        /// The field.
+        field: &'static str,
+        /// Its length.
+        got: usize,
+    },
+    /// The term rejected its parameters.
+    Invalid(Error),
+}
+
+impl TermSpec {
+    /// The term's weight and the term for `chain`, starting at `q0` (the default rest posture);
+    /// per-joint fields default to all ones.
+    pub fn build(
+        &self,
+        chain: &Chain,
+        q0: &[f64],
+    ) -> std::result::Result<(f64, Box<dyn DynTerm>), TermError> {
+        let n = chain.dof();
+        let per_joint = |field: &'static str, v: &Option<Vec<f64>>| match v {
+            None => Ok(vec![1.0; n]),
+            Some(v) if v.len() == n => Ok(v.clone()),
+            Some(v) => Err(TermError::Length { field, got: v.len() }),
+        };
+        let invalid = TermError::Invalid;
+        Ok(match self {
+            TermSpec::MinDisplacement { weight, mu } => {
+                (*weight, Box::new(MinDisplacement::new(per_joint("mu", mu)?).map_err(invalid)?))
+            }
+            TermSpec::Posture { weight, weights, rest } => {
+                let rest = per_joint("rest", &Some(rest.clone().unwrap_or_else(|| q0.to_vec())))?;
+                (*weight, Box::new(Posture::new(per_joint("weights", weights)?, rest).map_err(invalid)?))
+            }
+            TermSpec::JointLimits { weight, weights } => {
+                (*weight, Box::new(JointLimits::new(chain, per_joint("weights", weights)?).map_err(invalid)?))
+            }
+        })
+    }
 }
 
 /// Figure options.
@@ -887,29 +946,15 @@ impl Scenario {
             Some(q0) => (q0.clone(), StartSource::Given),
             None => (self.solve_start(&chain, &path, &scene, self_monitor.as_ref())?, StartSource::Ik),
         };
-        let ones = vec![1.0; n];
-        let per_joint = |field: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>> {
-            let v = v.clone().unwrap_or_else(|| ones.clone());
-            if v.len() != n {
-                return Err(
-                    self.err(format!("objective.{field} has {} values; the robot has {n} joints", v.len()))
-                );
-            }
-            Ok(v)
-        };
         let mut objective = Objective::new();
         for t in &s.objective {
-            match t {
-                TermSpec::MinDisplacement { weight, mu } => {
-                    objective.push(*weight, Box::new(MinDisplacement::new(per_joint("mu", mu)?)?))?
+            let (weight, term) = t.build(&chain, &q0).map_err(|e| match e {
+                TermError::Length { field, got } => {
+                    self.err(format!("objective.{field} has {got} values; the robot has {n} joints"))
                 }
-                TermSpec::Posture { weight, weights, rest } => {
-                    let rest = per_joint("rest", &rest.clone().or_else(|| Some(q0.clone())))?;
-                    objective.push(*weight, Box::new(Posture::new(per_joint("weights", weights)?, rest)?))?
-                }
-                TermSpec::JointLimits { weight, weights } => objective
-                    .push(*weight, Box::new(JointLimits::new(&chain, per_joint("weights", weights)?)?))?,
-            }
+                TermError::Invalid(e) => e,
+            })?;
+            objective.push(weight, term)?;
         }
         for term in scene.constraint_terms() {
             objective.push(term.0, term.1)?;
@@ -921,15 +966,7 @@ impl Scenario {
                 objective.push(sc.weight, Box::new(term))?;
             }
         }
-        let settings = Settings {
-            rule: s.solver.rule,
-            eta: s.solver.eta,
-            eps_lim: s.solver.eps_lim,
-            n_max: s.solver.n_max,
-            jacobian: s.solver.jacobian,
-            warm_start: s.solver.warm_start,
-            ..Settings::default()
-        };
+        let settings = s.solver.settings();
         settings.validate().map_err(|e| self.err(format!("solver: {e}")))?;
         if !(s.dt > 0.0 && s.dt.is_finite()) {
             return Err(self.err(format!("dt = {}: expected a finite sample period > 0 [s]", s.dt)));

@@ -18,13 +18,19 @@
 //! every term as the reference ([`crate::inverse::extended::Extended::full_ad`]). Built-in terms:
 //! [`MinDisplacement`] (eq. 47), [`Posture`], [`JointLimits`]; obstacle constraints live in
 //! [`crate::avoidance::constraint`].
+//!
+//! **Terms from outside Rust.** [`FunctionTerm`] wraps plain `f64` functions of `q` (value, and
+//! optionally gradient and Hessian, else finite differences): the hook for terms written in another
+//! language, such as the Python bindings' `PythonTerm`.
 
 mod displacement;
+mod function;
 mod joint_limits;
 mod posture;
 mod quadratic;
 
 pub use displacement::MinDisplacement;
+pub use function::{FunctionTerm, GradientFn, HessianFn, ValueFn};
 pub use joint_limits::JointLimits;
 pub use posture::Posture;
 
