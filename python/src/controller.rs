@@ -1,0 +1,528 @@
+//! `elude.Controller`: the library's per-tick controller ([`elude::control::Controller`]) for loops
+//! that know the target and the obstacles only at run time, and its per-tick `elude.Output`.
+//!
+//! Frames and units: targets and obstacle poses in the robot's base frame (its root link), positions
+//! [m], rotations as 3×3 matrices whose columns are the frame's axes; joint values [rad or m]. The
+//! objective terms and obstacles are dicts with the keys of a scenario file's `[[objective]]` and
+//! `[[obstacles]]` tables (read by the same serde structures), the settings the keys `dt`,
+//! `sensor_timeout`, `link_radius`, `avoid`, `solver` (the `[solver]` table) and `limits` (the
+//! `[limits]` table).
+
+use elude::avoidance::obstacle::motion::Pose;
+use elude::avoidance::scene::{ObstacleSpec, Scene};
+use elude::control::{ControllerSettings, LimitSettings, Twist};
+use elude::inverse::extended::Problem;
+use elude::inverse::objective::Objective;
+use elude::inverse::task::{Target, Task};
+use elude::runs::scenario::{SolverSpec, TermError, TermSpec};
+use elude::scalar::IDENTITY;
+use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+use serde::Deserialize;
+
+use crate::convert::{array1, array2, finite, from_python, mat3, vec3, vector};
+use crate::errors::{IntoPy, guard, to_py, value_error};
+use crate::robot::Robot;
+use crate::term::{ErrorSlot, PythonTerm};
+
+/// The `settings` dict of a [`Controller`].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ControllerSpec {
+    /// Tick period [s] (default 0.001).
+    #[serde(default = "millisecond")]
+    dt: f64,
+    /// How long [s] an obstacle pose is extrapolated before it is reported stale (default 0.1).
+    #[serde(default = "tenth")]
+    sensor_timeout: f64,
+    /// Collision radius [m] of links without one in the URDF (needed with obstacles for such links).
+    link_radius: Option<f64>,
+    /// Whether the obstacles' constraints act (default true; false: clearance only measured).
+    #[serde(default = "yes")]
+    avoid: bool,
+    /// The scenario file's `[solver]` table.
+    #[serde(default)]
+    solver: SolverSpec,
+    /// The scenario file's `[limits]` table.
+    #[serde(default)]
+    limits: LimitSettings,
+}
+
+fn millisecond() -> f64 {
+    0.001
+}
+fn tenth() -> f64 {
+    0.1
+}
+fn yes() -> bool {
+    true
+}
+
+/// The per-tick controller: every call of ``step`` returns joint commands that track a target pose
+/// while the whole arm avoids the obstacles, within the joint position and velocity limits.
+///
+/// ``Controller(robot, task="pose", objective=None, obstacles=None, settings=None, q0=None)``
+///
+/// * ``task``: ``"pose"`` (position and orientation), ``"position"`` or ``"planar"`` (x, y).
+/// * ``objective``: list of terms minimised in the null space of the task: dicts as in a scenario
+///   file's ``[[objective]]`` (``{"kind": "min_displacement", "weight": 1.0}``, ``"posture"``,
+///   ``"joint_limits"``) or ``PythonTerm`` objects. Default: ``[{"kind": "min_displacement"}]``.
+/// * ``obstacles``: list of dicts as in a scenario file's ``[[obstacles]]`` (``name``, ``shape``,
+///   ``pose``, ``constraints``…). Their poses come from the loop (``step(obstacle_poses=…)`` or
+///   ``set_obstacle_pose``), starting from the dict's ``pose`` (or its motion at t = 0); a pose not
+///   updated for ``sensor_timeout`` seconds is held and reported (fault ``obstacle_stale``).
+/// * ``settings``: dict with ``dt`` [s] (default 0.001), ``sensor_timeout`` [s] (0.1),
+///   ``link_radius`` [m] (for links without a collision radius in the URDF), ``avoid`` (True),
+///   ``solver`` (a scenario file's ``[solver]`` table) and ``limits`` (its ``[limits]`` table).
+/// * ``q0``: the start configuration, shape ``(n,)`` (default: zeros).
+///
+/// Raises ``ValueError`` for an unknown key or kind (the message lists the valid ones), a wrong
+/// length, a non-finite value or a robot link without a collision radius when obstacles are given.
+#[pyclass(module = "elude")]
+pub struct Controller {
+    /// The library controller (its monitor is `Send` but not `Sync`: the mutex makes the Python object
+    /// shareable; `&mut self` methods reach it without locking).
+    inner: std::sync::Mutex<elude::Controller>,
+    task: Task,
+    rotation: [[f64; 3]; 3],
+    obstacle_names: Vec<String>,
+    slots: Vec<ErrorSlot>,
+}
+
+/// What one tick did.
+///
+/// ``q``, ``qd``: the command and its velocity ``(q_k − q_{k−1}) / dt`` (shape ``(n,)``);
+/// ``status``: ``converged``, ``lagging`` (a limit kept the tip behind the target), ``unreachable``,
+/// ``obstructed`` (inside an obstacle's margin), ``iteration_limit``, …; ``error``: tip position error
+/// [m]; ``orientation_error`` [rad]; ``clearance``: exact distance of the arm's link capsules to the
+/// obstacles [m] (``None`` without obstacles); ``limited``: the limits that acted (``position``,
+/// ``velocity``, ``acceleration``, ``scaled``, ``obstacle``); ``faults``: input faults
+/// (``target_refused``, ``obstacle_stale``, ``collision``); ``iterations``, ``k``, ``t`` [s].
+#[pyclass(module = "elude", frozen)]
+pub struct Output {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    /// The tick's outcome.
+    #[pyo3(get)]
+    status: &'static str,
+    /// Tip position error [m].
+    #[pyo3(get)]
+    error: f64,
+    /// Tip orientation error [rad] (0 unless the task is a pose).
+    #[pyo3(get)]
+    orientation_error: f64,
+    /// Exact clearance [m], ``None`` when not measured.
+    #[pyo3(get)]
+    clearance: Option<f64>,
+    limited: elude::control::Limited,
+    faults: elude::control::Faults,
+    /// Corrections of the extended model's solve.
+    #[pyo3(get)]
+    iterations: usize,
+    /// Tick index (1 for the first tick).
+    #[pyo3(get)]
+    k: usize,
+    /// Tick time k·dt [s].
+    #[pyo3(get)]
+    t: f64,
+}
+
+fn labels(label: String) -> Vec<String> {
+    label.split('+').filter(|s| !s.is_empty()).map(String::from).collect()
+}
+
+#[pymethods]
+impl Output {
+    /// The joint command, shape (n,).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.q)
+    }
+
+    /// The command's velocity, shape (n,).
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.qd)
+    }
+
+    /// The limits that acted (empty when none).
+    #[getter]
+    fn limited(&self) -> Vec<String> {
+        labels(self.limited.label())
+    }
+
+    /// Input faults (empty when none).
+    #[getter]
+    fn faults(&self) -> Vec<String> {
+        labels(self.faults.label())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Output(k={}, status='{}', error={:.3e}, clearance={:?}, limited={:?})",
+            self.k,
+            self.status,
+            self.error,
+            self.clearance,
+            self.limited()
+        )
+    }
+}
+
+/// An obstacle pose: a position (3,), a homogeneous matrix (4, 4), or a (position, rotation) pair.
+fn pose_of(obj: &Bound<'_, PyAny>) -> PyResult<Pose> {
+    if let Ok(t) = obj.cast::<PyTuple>() {
+        if t.len() == 2 {
+            let p = vec3(&t.get_item(0)?, "obstacle position")?;
+            let r = mat3(&t.get_item(1)?, "obstacle rotation")?;
+            return Ok(Pose { rotation: r, translation: p });
+        }
+    }
+    if let Ok(a) = array2(obj, "obstacle pose") {
+        if a.shape() == [4, 4] {
+            let v = a.as_array();
+            let rotation = std::array::from_fn(|i| std::array::from_fn(|j| v[(i, j)]));
+            let translation = std::array::from_fn(|i| v[(i, 3)]);
+            finite("obstacle pose", &[translation[0], translation[1], translation[2]])?;
+            return Ok(Pose { rotation, translation });
+        }
+    }
+    let p = vec3(obj, "obstacle position")?;
+    Ok(Pose { rotation: IDENTITY, translation: p })
+}
+
+fn lock(m: &std::sync::Mutex<elude::Controller>) -> std::sync::MutexGuard<'_, elude::Controller> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn inner_mut(m: &mut std::sync::Mutex<elude::Controller>) -> &mut elude::Controller {
+    m.get_mut().unwrap_or_else(|p| p.into_inner())
+}
+
+impl Controller {
+    fn index(&self, key: &Bound<'_, PyAny>) -> PyResult<usize> {
+        if let Ok(i) = key.extract::<usize>() {
+            let n = self.obstacle_names.len();
+            if i >= n {
+                return Err(to_py(elude::Error::parameter(
+                    "obstacle index",
+                    i,
+                    format!("an index in 0..{n}"),
+                )));
+            }
+            return Ok(i);
+        }
+        let name: String =
+            key.extract().map_err(|_| value_error("obstacle: expected an index (int) or a name (str)"))?;
+        lock(&self.inner).obstacle_index(&name).py()
+    }
+
+    fn raise_term_errors(&self) -> PyResult<()> {
+        for s in &self.slots {
+            if let Some(e) = s.lock().unwrap_or_else(|p| p.into_inner()).take() {
+                return Err(e);
+            }
+        }
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl Controller {
+    #[new]
+    #[pyo3(signature = (robot, task="pose", objective=None, obstacles=None, settings=None, q0=None))]
+    fn new(
+        py: Python<'_>,
+        robot: PyRef<'_, Robot>,
+        task: &str,
+        objective: Option<&Bound<'_, PyAny>>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        settings: Option<&Bound<'_, PyAny>>,
+        q0: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let chain = robot.chain.clone();
+            let n = chain.dof();
+            let task: Task = from_python(&task.into_pyobject(py)?.into_any(), "task")?;
+            let spec: ControllerSpec = match settings {
+                Some(s) => from_python(s, "settings")?,
+                None => from_python(&PyDict::new(py).into_any(), "settings")?,
+            };
+            let q0 = match q0 {
+                Some(q) => vector(q, "q0", n)?,
+                None => vec![0.0; n],
+            };
+            chain.check_q(&q0).map_err(|e| to_py(e.within("q0")))?;
+            let mut objective_terms = Objective::new();
+            let mut slots = vec![];
+            let items: Vec<Bound<'_, PyAny>> = match objective {
+                Some(list) => list
+                    .try_iter()
+                    .map_err(|_| value_error("objective: expected a list of terms"))?
+                    .collect::<PyResult<_>>()?,
+                None => vec![PyDict::new(py).into_any()],
+            };
+            for (i, item) in items.iter().enumerate() {
+                if let Ok(term) = item.cast::<PythonTerm>() {
+                    let slot = ErrorSlot::default();
+                    let t = term.get();
+                    let f = t.build(py, n, &slot).map_err(|e| to_py(e.within(format!("objective[{i}]"))))?;
+                    objective_terms.push(t.weight, Box::new(f)).py()?;
+                    slots.push(slot);
+                    continue;
+                }
+                // The default term: an empty dict means min_displacement.
+                let spec: TermSpec =
+                    if item.cast::<PyDict>().is_ok_and(|d| d.is_empty()) && objective.is_none() {
+                        TermSpec::MinDisplacement { weight: 1.0, mu: None }
+                    } else {
+                        from_python(item, &format!("objective[{i}]"))?
+                    };
+                let (w, term) = spec.build(&chain, &q0).map_err(|e| match e {
+                    TermError::Length { field, got } => value_error(format!(
+                        "objective[{i}].{field} has {got} values; the robot has {n} joints"
+                    )),
+                    TermError::Invalid(e) => to_py(e.within(format!("objective[{i}]"))),
+                })?;
+                objective_terms.push(w, term).py()?;
+            }
+            let specs: Vec<ObstacleSpec> = match obstacles {
+                Some(o) => from_python(o, "obstacles")?,
+                None => vec![],
+            };
+            let scene = Scene::build(&specs, &chain, spec.link_radius, spec.avoid).py()?;
+            for (w, term) in scene.constraint_terms() {
+                objective_terms.push(w, term).py()?;
+            }
+            let solver = spec.solver.settings();
+            solver.validate().map_err(|e| to_py(e.within("settings.solver")))?;
+            let problem = Problem { chain: chain.clone(), task, objective: objective_terms };
+            problem.validate().py()?;
+            let mut cs = ControllerSettings::new(solver, spec.limits, spec.dt);
+            cs.sensor_timeout = spec.sensor_timeout;
+            let controller = elude::Controller::new(problem, cs, &q0).py()?.with_scene(&scene);
+            let controller = match scene.monitor(&chain).py()? {
+                Some(m) => controller.with_monitor(Box::new(m)).0,
+                None => controller,
+            };
+            let rotation = controller.frames()[n].r;
+            let obstacle_names = scene.obstacles().iter().map(|o| o.name.clone()).collect();
+            Ok(Controller { inner: std::sync::Mutex::new(controller), task, rotation, obstacle_names, slots })
+        })
+    }
+
+    /// One tick towards the target: ``position`` (3,) [m] (planar tasks: 2 or 3 values),
+    /// ``rotation`` (3, 3) for pose tasks (``None``: the last one given, initially the tip's at
+    /// ``q0``), ``obstacle_poses``: ``None``, a list with one entry per obstacle (``None`` to skip
+    /// one) or a dict ``{name: pose}``, each pose a position (3,), a (4, 4) matrix or a
+    /// ``(position, rotation)`` pair, measured now. Returns the ``Output``; the command is
+    /// ``output.q``.
+    ///
+    /// A wrong shape raises ``ValueError``. A non-finite target (or a rotation that is not
+    /// orthonormal) is refused by the controller: it keeps the last valid target and reports the
+    /// fault ``target_refused``; the command still respects the limits.
+    #[pyo3(signature = (position, rotation=None, obstacle_poses=None))]
+    fn step(
+        &mut self,
+        position: &Bound<'_, PyAny>,
+        rotation: Option<&Bound<'_, PyAny>>,
+        obstacle_poses: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Output> {
+        guard(|| {
+            let p = array1(position, "position")?;
+            let len = p.len();
+            let planar = self.task == Task::Planar;
+            if !(len == 3 || planar && len == 2) {
+                return Err(to_py(elude::Error::Dimension { what: "position", expected: 3, got: len }));
+            }
+            let v = p.as_array();
+            let position = [v[0], v[1], if len == 3 { v[2] } else { 0.0 }];
+            if let Some(r) = rotation {
+                let a = array2(r, "rotation")?;
+                if a.shape() != [3, 3] {
+                    return Err(value_error(format!("rotation: expected shape (3, 3), got {:?}", a.shape())));
+                }
+                let m = a.as_array();
+                self.rotation = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
+            }
+            if let Some(poses) = obstacle_poses {
+                if let Ok(d) = poses.cast::<PyDict>() {
+                    for (k, v) in d.iter() {
+                        let i = self.index(&k)?;
+                        let pose = pose_of(&v)?;
+                        inner_mut(&mut self.inner).set_obstacle_pose(i, &pose, None).py()?;
+                    }
+                } else if !poses.is_none() {
+                    let list: Vec<Bound<'_, PyAny>> = poses
+                        .try_iter()
+                        .map_err(|_| value_error("obstacle_poses: expected a list or a dict"))?
+                        .collect::<PyResult<_>>()?;
+                    let n = self.obstacle_names.len();
+                    if list.len() != n {
+                        return Err(to_py(elude::Error::Dimension {
+                            what: "obstacle_poses (one entry per obstacle)",
+                            expected: n,
+                            got: list.len(),
+                        }));
+                    }
+                    for (i, v) in list.iter().enumerate() {
+                        if !v.is_none() {
+                            let pose = pose_of(v)?;
+                            inner_mut(&mut self.inner).set_obstacle_pose(i, &pose, None).py()?;
+                        }
+                    }
+                }
+            }
+            let tick = inner_mut(&mut self.inner).step(&Target { position, rotation: self.rotation });
+            self.raise_term_errors()?;
+            Ok(Output {
+                q: inner_mut(&mut self.inner).q().to_vec(),
+                qd: inner_mut(&mut self.inner).qd().to_vec(),
+                status: tick.status.name(),
+                error: tick.error.position,
+                orientation_error: tick.error.orientation,
+                clearance: tick.observation.clearance,
+                limited: tick.limited,
+                faults: tick.faults,
+                iterations: tick.report.iterations,
+                k: tick.k,
+                t: tick.t,
+            })
+        })
+    }
+
+    /// Sets an obstacle's pose measured now (by index or name), applied from the next tick:
+    /// ``position`` (3,) [m], ``rotation`` (3, 3) (default identity), and optionally its velocity
+    /// ``linear`` [m/s] and ``angular`` [rad/s] (base frame) with which the controller extrapolates
+    /// it for up to ``sensor_timeout``. Raises ``ValueError`` for an unknown obstacle or a non-finite
+    /// or non-orthonormal pose.
+    #[pyo3(signature = (obstacle, position, rotation=None, linear=None, angular=None))]
+    fn set_obstacle_pose(
+        &mut self,
+        obstacle: &Bound<'_, PyAny>,
+        position: &Bound<'_, PyAny>,
+        rotation: Option<&Bound<'_, PyAny>>,
+        linear: Option<&Bound<'_, PyAny>>,
+        angular: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        guard(|| {
+            let i = self.index(obstacle)?;
+            let translation = vec3(position, "position")?;
+            let rotation = match rotation {
+                Some(r) => mat3(r, "rotation")?,
+                None => IDENTITY,
+            };
+            let twist = match (linear, angular) {
+                (None, None) => None,
+                (l, a) => Some(Twist {
+                    linear: l.map(|l| vec3(l, "linear")).transpose()?.unwrap_or_default(),
+                    angular: a.map(|a| vec3(a, "angular")).transpose()?.unwrap_or_default(),
+                }),
+            };
+            inner_mut(&mut self.inner)
+                .set_obstacle_pose(i, &Pose { rotation, translation }, twist.as_ref())
+                .py()
+        })
+    }
+
+    /// Restarts from ``q`` at rest, keeping the tick count and the obstacles.
+    fn reset(&mut self, q: &Bound<'_, PyAny>) -> PyResult<()> {
+        guard(|| {
+            let c = inner_mut(&mut self.inner);
+            let q = vector(q, "q", c.problem().dof())?;
+            c.reset(&q).py()
+        })
+    }
+
+    /// The last command, shape (n,) (``q0`` before the first tick).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, lock(&self.inner).q())
+    }
+
+    /// The last command's velocity, shape (n,).
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, lock(&self.inner).qd())
+    }
+
+    /// The tip pose at the last command: ``(position (3,), rotation (3, 3))``.
+    #[getter]
+    fn tip<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let c = lock(&self.inner);
+        let f = c.frames()[c.problem().dof()];
+        let rows: Vec<Vec<f64>> = f.r.iter().map(|r| r.to_vec()).collect();
+        Ok((
+            PyArray1::from_slice(py, &f.p),
+            PyArray2::from_vec2(py, &rows).map_err(|e| value_error(e.to_string()))?,
+        ))
+    }
+
+    /// The tick period [s].
+    #[getter]
+    fn dt(&self) -> f64 {
+        lock(&self.inner).dt()
+    }
+
+    /// Ticks done.
+    #[getter]
+    fn ticks(&self) -> usize {
+        lock(&self.inner).ticks()
+    }
+
+    /// Number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        lock(&self.inner).problem().dof()
+    }
+
+    /// The task: ``pose``, ``position`` or ``planar``.
+    #[getter]
+    fn task(&self) -> &'static str {
+        self.task.name()
+    }
+
+    /// The obstacles' names, in index order.
+    #[getter]
+    fn obstacle_names(&self) -> Vec<String> {
+        self.obstacle_names.clone()
+    }
+
+    /// The joint limits in force: ``(lower, upper, velocity)`` arrays of shape (n,).
+    #[getter]
+    fn limits<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let c = lock(&self.inner);
+        let b = c.bounds();
+        (
+            PyArray1::from_slice(py, &b.lower),
+            PyArray1::from_slice(py, &b.upper),
+            PyArray1::from_slice(py, &b.velocity),
+        )
+    }
+
+    /// The objective terms' names with their weights.
+    #[getter]
+    fn objective<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for wt in lock(&self.inner).problem().objective.terms() {
+            list.append((wt.term.name().to_string(), wt.weight))?;
+        }
+        Ok(list)
+    }
+
+    fn __repr__(&self) -> String {
+        let c = lock(&self.inner);
+        format!(
+            "Controller('{}' task, {} joints, dt={} s, obstacles={:?}, ticks={})",
+            self.task.name(),
+            c.problem().dof(),
+            c.dt(),
+            self.obstacle_names,
+            c.ticks()
+        )
+    }
+}

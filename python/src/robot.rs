@@ -1,0 +1,263 @@
+//! `elude.Robot`: a serial chain loaded from URDF (or a built-in), its forward kinematics and
+//! Jacobian on numpy arrays.
+//!
+//! Frames: every pose is the tip frame in the base frame (the chain's root link): `x_base = R · x_tip
+//! + p`. Units: metres, radians (metres for prismatic joints).
+
+use std::path::PathBuf;
+
+use elude::Chain;
+use elude::control::{Bounds, LimitSettings};
+use elude::kinematics::forward::{Frame, forward, jacobian};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::convert::{array2, vector};
+use crate::errors::{IntoPy, guard, value_error};
+
+/// A robot arm: the serial chain from a root link to a tip link.
+///
+/// Build one with ``Robot.from_urdf(path, tip, root=None, package_path=None)`` or
+/// ``Robot.builtin("planar_4r" | "arm7")``. Joint vectors ``q`` are float64 arrays of shape
+/// ``(dof,)`` in the order of ``joint_names`` [rad, or m for prismatic joints]. Poses are the tip
+/// frame in the root link's frame: ``x_root = R @ x_tip + p`` [m].
+#[pyclass(module = "elude", frozen)]
+pub struct Robot {
+    pub(crate) chain: Chain,
+    bounds: Bounds,
+    bodies: Vec<(usize, elude::model::bodies::Body)>,
+    frames: std::sync::Mutex<Vec<Frame<f64>>>,
+}
+
+impl Robot {
+    pub(crate) fn new(chain: Chain) -> elude::Result<Self> {
+        let bounds = Bounds::new(&chain, &LimitSettings::default())?;
+        let frames = vec![Frame::default(); chain.dof() + 1];
+        Ok(Robot { chain, bounds, bodies: vec![], frames: std::sync::Mutex::new(frames) })
+    }
+
+    /// The tip frame at `q` (length checked).
+    fn tip(&self, q: &[f64]) -> elude::Result<Frame<f64>> {
+        self.chain.check_q(q)?;
+        let mut frames = self.frames.lock().unwrap_or_else(|e| e.into_inner());
+        forward(&self.chain, q, &mut frames);
+        Ok(frames[self.chain.dof()])
+    }
+}
+
+#[pymethods]
+impl Robot {
+    /// Loads the chain from the URDF file ``path`` ending at link ``tip``, starting at link ``root``
+    /// (default: the tree's root). Fixed joints are folded into the links.
+    ///
+    /// ``package_path``: a folder or a list of folders where ``package://NAME/rest`` mesh URIs are
+    /// looked up (as ``DIR/NAME/rest``). With it, the links' collision bodies (meshes as convex
+    /// hulls) are loaded and checked, and listed by ``bodies``; a mesh that cannot be found or read
+    /// raises ``ValueError``.
+    ///
+    /// Raises ``ValueError`` for a missing or malformed file or an unknown link (the message names
+    /// the element and the valid choices).
+    #[staticmethod]
+    #[pyo3(signature = (path, tip, root=None, package_path=None))]
+    fn from_urdf(
+        path: PathBuf,
+        tip: &str,
+        root: Option<&str>,
+        package_path: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let roots: Vec<PathBuf> = match package_path {
+            None => vec![],
+            Some(p) => match p.extract::<PathBuf>() {
+                Ok(one) => vec![one],
+                Err(_) => p
+                    .extract::<Vec<PathBuf>>()
+                    .map_err(|_| value_error("package_path: expected a folder or a list of folders"))?,
+            },
+        };
+        guard(|| {
+            let chain = elude::model::urdf::load_file(&path, root, Some(tip), &[]).py()?;
+            let mut robot = Robot::new(chain).py()?;
+            if !roots.is_empty() {
+                let parts = elude::model::bodies::load_bodies_file(&path, &robot.chain, &roots).py()?;
+                robot.bodies = parts
+                    .into_iter()
+                    .enumerate()
+                    .flat_map(|(k, v)| v.into_iter().map(move |b| (k, b)))
+                    .collect();
+            }
+            Ok(robot)
+        })
+    }
+
+    /// A built-in robot: ``"planar_4r"`` (4 revolute joints in the plane, 0.5 m links),
+    /// ``"planar_<n>r"``, or ``"arm7"`` (a 7-joint spatial arm). Raises ``ValueError`` for another
+    /// name (the message lists the valid ones).
+    #[staticmethod]
+    fn builtin(name: &str) -> PyResult<Self> {
+        guard(|| Robot::new(elude::model::robots::builtin(name).py()?).py())
+    }
+
+    /// The robot's name (URDF ``<robot name>``).
+    #[getter]
+    fn name(&self) -> &str {
+        self.chain.name()
+    }
+
+    /// Number of actuated joints ``n``.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+
+    /// The actuated joints' names, in the order of ``q``.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.chain.joint_names().into_iter().map(String::from).collect()
+    }
+
+    /// The root (base) link.
+    #[getter]
+    fn root_link(&self) -> &str {
+        self.chain.root_link()
+    }
+
+    /// The tip link.
+    #[getter]
+    fn tip_link(&self) -> &str {
+        self.chain.tip_link()
+    }
+
+    /// ``(lower, upper, velocity)``: three float64 arrays of shape ``(n,)``: the URDF position limits
+    /// [rad or m] (``-inf``/``inf`` for continuous joints) and velocity limits [rad/s or m/s]
+    /// (``inf`` where the URDF gives none).
+    #[getter]
+    fn limits<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let b = &self.bounds;
+        (
+            PyArray1::from_slice(py, &b.lower),
+            PyArray1::from_slice(py, &b.upper),
+            PyArray1::from_slice(py, &b.velocity),
+        )
+    }
+
+    /// The collision bodies read with ``package_path`` (empty without it): one dict per body with
+    /// ``part`` (0: the base, ``k + 1``: moved by joint ``k``), ``link``, ``kind`` (sphere, capsule,
+    /// cylinder, box, mesh), ``source`` and ``volume`` [m³].
+    #[getter]
+    fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for (part, b) in &self.bodies {
+            let d = PyDict::new(py);
+            d.set_item("part", part)?;
+            d.set_item("link", &b.link)?;
+            d.set_item("kind", b.shape.kind())?;
+            d.set_item("source", &b.source)?;
+            d.set_item("volume", b.shape.volume())?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// Forward kinematics of the tip: ``(position (3,), rotation (3, 3))`` at ``q`` (shape ``(n,)``).
+    /// The rotation's columns are the tip axes in the base frame. Raises ``ValueError`` for a wrong
+    /// length or a non-finite value.
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+        guard(|| {
+            let q = vector(q, "q", self.chain.dof())?;
+            let tip = self.tip(&q).py()?;
+            let r = PyArray2::zeros(py, [3, 3], false);
+            {
+                let mut w = r.readwrite();
+                let s = w.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
+                s.copy_from_slice(tip.r.as_flattened());
+            }
+            Ok((PyArray1::from_slice(py, &tip.p), r))
+        })
+    }
+
+    /// The geometric Jacobian of the tip at ``q``: shape ``(6, n)``, rows ``[vx, vy, vz, wx, wy,
+    /// wz]`` (velocity of the tip origin [m/s] and angular velocity [rad/s] per unit joint speed), in
+    /// the base frame.
+    fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| {
+            let n = self.chain.dof();
+            let q = vector(q, "q", n)?;
+            let j = jacobian(&self.chain, &q).py()?;
+            let out = PyArray2::zeros(py, [6, n], false);
+            {
+                let mut w = out.readwrite();
+                let s = w.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
+                for r in 0..6 {
+                    for c in 0..n {
+                        s[r * n + c] = j[(r, c)];
+                    }
+                }
+            }
+            Ok(out)
+        })
+    }
+
+    /// Forward kinematics of many configurations: ``Q`` of shape ``(m, n)`` gives the tip poses as
+    /// homogeneous matrices, shape ``(m, 4, 4)`` (``T[:3, :3]`` the rotation, ``T[:3, 3]`` the
+    /// position [m]). Computed in Rust without the Python interpreter lock.
+    fn fk_batch<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        guard(|| {
+            let n = self.chain.dof();
+            let a = array2(q, "Q")?;
+            let shape = a.shape();
+            if shape[1] != n {
+                return Err(value_error(format!("Q: expected shape (m, {n}), got {shape:?}")));
+            }
+            let m = shape[0];
+            let qs: Vec<f64> = match a.as_slice() {
+                Ok(s) => s.to_vec(),
+                Err(_) => a.as_array().iter().copied().collect(),
+            };
+            if let Some(i) = qs.iter().position(|v| !v.is_finite()) {
+                return Err(value_error(format!(
+                    "Q[{}, {}] = {}: expected a finite number",
+                    i / n,
+                    i % n,
+                    qs[i]
+                )));
+            }
+            let out = PyArray3::zeros(py, [m, 4, 4], false);
+            {
+                let mut w = out.readwrite();
+                let s = w.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
+                let chain = &self.chain;
+                py.detach(|| {
+                    let mut frames = vec![Frame::default(); n + 1];
+                    for (row, t) in qs.chunks_exact(n.max(1)).zip(s.chunks_exact_mut(16)) {
+                        forward(chain, row, &mut frames);
+                        let f = &frames[n];
+                        for i in 0..3 {
+                            t[4 * i..4 * i + 3].copy_from_slice(&f.r[i]);
+                            t[4 * i + 3] = f.p[i];
+                        }
+                        t[15] = 1.0;
+                    }
+                });
+            }
+            Ok(out)
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Robot('{}', {} joints, {} -> {})",
+            self.chain.name(),
+            self.chain.dof(),
+            self.chain.root_link(),
+            self.chain.tip_link()
+        )
+    }
+}
