@@ -1,0 +1,140 @@
+"""The per-tick controller from Python: a sphere moving through the arm's workspace, its pose given
+every tick; commands within the joint limits; input faults reported."""
+
+import numpy as np
+import pytest
+
+import elude
+from conftest import ARM7_Q0
+
+BALL = {
+    "name": "ball",
+    "shape": {"kind": "sphere", "r": 0.08},
+    "pose": {"xyz": [0.25, -0.6, 0.9]},
+    "constraints": [
+        {
+            "kind": "euclidean",
+            "margin": 0.05,
+            "weight": 0.01,
+            "penalty": {"kind": "limited_internal", "h0": -0.2},
+        }
+    ],
+}
+SOLVER = {"jacobian": "reuse", "warm_start": "quadratic"}
+
+
+def ball_position(k):
+    """The sphere sweeps 1 m along y past the forearm in 3 s, dipping 15 cm, then stays."""
+    s = min(k / 3000, 1.0)
+    return np.array([0.25, -0.6 + 1.0 * s, 0.9 - 0.15 * np.sin(np.pi * s)])
+
+
+def run_moving_sphere(avoid, ticks=3500):
+    robot = elude.Robot.builtin("arm7")
+    c = elude.Controller(
+        robot,
+        task="pose",
+        objective=[{"kind": "min_displacement"}],
+        obstacles=[BALL],
+        settings={"avoid": avoid, "solver": SOLVER},
+        q0=ARM7_Q0,
+    )
+    lower, upper, velocity = c.limits
+    p0, R0 = c.tip
+    q_prev = c.q
+    rec = {"clearance": [], "error": [], "status": [], "faults": [], "step_ratio": 0.0, "outside": 0}
+    for k in range(1, ticks + 1):
+        o = c.step(p0, R0, obstacle_poses=[ball_position(k)])
+        assert o.k == k and np.isclose(o.t, k * c.dt)
+        assert np.array_equal(o.q, c.q)
+        assert np.allclose(o.qd, (o.q - q_prev) / c.dt, rtol=1e-12, atol=1e-9)
+        rec["step_ratio"] = max(rec["step_ratio"], np.max(np.abs(o.q - q_prev) / (velocity * c.dt)))
+        rec["outside"] += int(np.any(o.q < lower) or np.any(o.q > upper))
+        rec["clearance"].append(o.clearance)
+        rec["error"].append(o.error if o.status == "converged" else np.nan)
+        rec["status"].append(o.status)
+        rec["faults"].extend(o.faults)
+        q_prev = o.q
+    return rec
+
+
+def test_the_arm_avoids_a_moving_sphere_that_would_hit_it():
+    free = run_moving_sphere(avoid=False)
+    assert min(free["clearance"]) < -0.05, "without avoidance the sphere passes through the arm"
+    rec = run_moving_sphere(avoid=True)
+    assert min(rec["clearance"]) > 0.05, f"clearance {min(rec['clearance'])} m"
+    assert rec["faults"] == []
+    assert rec["outside"] == 0 and rec["step_ratio"] <= 1 + 1e-9
+    converged = rec["status"].count("converged")
+    assert converged >= 0.99 * len(rec["status"]), {s: rec["status"].count(s) for s in set(rec["status"])}
+    assert np.nanmax(rec["error"]) < 1e-5, "the tip holds its pose while the arm dodges"
+
+
+def test_obstacle_pose_by_name_index_and_dict_and_stale_fault():
+    robot = elude.Robot.builtin("arm7")
+    c = elude.Controller(robot, obstacles=[BALL], settings={"solver": SOLVER}, q0=ARM7_Q0)
+    assert c.obstacle_names == ["ball"]
+    p0, R0 = c.tip
+    far = [2.0, 2.0, 2.0]
+    c.set_obstacle_pose("ball", far)
+    c.set_obstacle_pose(0, far, np.eye(3), linear=[0.0, 0.0, 0.0])
+    o = c.step(p0, R0, obstacle_poses={"ball": (np.array(far), np.eye(3))})
+    assert o.faults == []
+    T = np.eye(4)
+    T[:3, 3] = far
+    o = c.step(p0, obstacle_poses=[T])
+    assert o.clearance > 2.0
+    # Not updated for longer than the sensor timeout (0.1 s = 100 ticks): held and reported stale.
+    for _ in range(150):
+        o = c.step(p0)
+    assert "obstacle_stale" in o.faults
+    c.set_obstacle_pose("ball", far)
+    o = c.step(p0)
+    assert "obstacle_stale" not in o.faults
+
+
+def test_position_tracking_on_a_moving_target_and_planar_tasks():
+    robot = elude.Robot.builtin("arm7")
+    c = elude.Controller(robot, task="position", settings={"solver": SOLVER}, q0=ARM7_Q0)
+    p0, _ = c.tip
+    worst = 0.0
+    for k in range(1, 2001):
+        w = 2 * np.pi * 0.5 * k * c.dt
+        target = p0 + 0.05 * np.array([0.0, np.sin(w), 1 - np.cos(w)])
+        o = c.step(target)
+        p, _ = robot.fk(o.q)
+        assert np.isclose(np.linalg.norm(p - target), o.error, rtol=1e-9, atol=1e-15)
+        worst = max(worst, o.error)
+    assert worst < 1e-5, worst
+    planar = elude.Controller(elude.Robot.builtin("planar_4r"), task="planar", q0=[0.0, 0.3, 0.868, 1.646])
+    p, _ = planar.tip
+    o = planar.step(p[:2] + [0.0005, 0.0])
+    assert o.status == "converged" and o.error < 1e-6
+
+
+def test_non_finite_target_is_refused_and_the_command_stays_safe():
+    robot = elude.Robot.builtin("arm7")
+    c = elude.Controller(robot, q0=ARM7_Q0)
+    p0, R0 = c.tip
+    o = c.step([np.nan, 0.0, 0.0], R0)
+    assert o.faults == ["target_refused"]
+    assert np.all(np.isfinite(o.q))
+    o = c.step(p0, 2 * R0)
+    assert o.faults == ["target_refused"]
+    o = c.step(p0, R0)
+    assert o.faults == [] and o.status == "converged"
+
+
+def test_reset_and_repr():
+    robot = elude.Robot.builtin("arm7")
+    c = elude.Controller(robot, q0=ARM7_Q0)
+    c.reset(np.zeros(7))
+    assert np.array_equal(c.q, np.zeros(7)) and np.array_equal(c.qd, np.zeros(7))
+    assert "pose" in repr(c) and c.task == "pose" and c.dof == 7
+    assert c.objective == [("min_displacement", 1.0)]
+
+
+@pytest.mark.parametrize("dt", [0.001, 0.004])
+def test_settings_dt(dt):
+    c = elude.Controller(elude.Robot.builtin("arm7"), settings={"dt": dt}, q0=ARM7_Q0)
+    assert c.dt == dt
