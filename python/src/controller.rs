@@ -16,12 +16,13 @@ use elude::inverse::objective::Objective;
 use elude::inverse::task::{Target, Task};
 use elude::runs::scenario::{SolverSpec, TermError, TermSpec};
 use elude::scalar::IDENTITY;
-use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use serde::Deserialize;
 
-use crate::convert::{array1, array2, finite, from_python, mat3, vec3, vector};
+use crate::convert::{LimitArrays, PoseArrays};
+use crate::convert::{finite, floats, from_python, mat3, rows3, vec3, vector, vector_any};
 use crate::errors::{IntoPy, guard, to_py, value_error};
 use crate::robot::Robot;
 use crate::term::{ErrorSlot, PythonTerm};
@@ -179,17 +180,22 @@ fn pose_of(obj: &Bound<'_, PyAny>) -> PyResult<Pose> {
             return Ok(Pose { rotation: r, translation: p });
         }
     }
-    if let Ok(a) = array2(obj, "obstacle pose") {
-        if a.shape() == [4, 4] {
-            let v = a.as_array();
-            let rotation = std::array::from_fn(|i| std::array::from_fn(|j| v[(i, j)]));
-            let translation = std::array::from_fn(|i| v[(i, 3)]);
-            finite("obstacle pose", &[translation[0], translation[1], translation[2]])?;
-            return Ok(Pose { rotation, translation });
+    let f = floats(obj, "obstacle pose")?;
+    let d = &f.data;
+    let pose = match f.shape.as_slice() {
+        [3] => Pose { rotation: IDENTITY, translation: [d[0], d[1], d[2]] },
+        [4, 4] => Pose {
+            rotation: [[d[0], d[1], d[2]], [d[4], d[5], d[6]], [d[8], d[9], d[10]]],
+            translation: [d[3], d[7], d[11]],
+        },
+        shape => {
+            return Err(value_error(format!(
+                "obstacle pose: expected a position (3,), a (4, 4) matrix or a (position, rotation) pair, got shape {shape:?}"
+            )));
         }
-    }
-    let p = vec3(obj, "obstacle position")?;
-    Ok(Pose { rotation: IDENTITY, translation: p })
+    };
+    finite("obstacle position", &pose.translation)?;
+    Ok(pose)
 }
 
 fn lock(m: &std::sync::Mutex<elude::Controller>) -> std::sync::MutexGuard<'_, elude::Controller> {
@@ -330,21 +336,15 @@ impl Controller {
         obstacle_poses: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Output> {
         guard(|| {
-            let p = array1(position, "position")?;
+            let p = vector_any(position, "position")?;
             let len = p.len();
             let planar = self.task == Task::Planar;
             if !(len == 3 || planar && len == 2) {
                 return Err(to_py(elude::Error::Dimension { what: "position", expected: 3, got: len }));
             }
-            let v = p.as_array();
-            let position = [v[0], v[1], if len == 3 { v[2] } else { 0.0 }];
+            let position = [p[0], p[1], if len == 3 { p[2] } else { 0.0 }];
             if let Some(r) = rotation {
-                let a = array2(r, "rotation")?;
-                if a.shape() != [3, 3] {
-                    return Err(value_error(format!("rotation: expected shape (3, 3), got {:?}", a.shape())));
-                }
-                let m = a.as_array();
-                self.rotation = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
+                self.rotation = rows3(&floats(r, "rotation")?, "rotation")?;
             }
             if let Some(poses) = obstacle_poses {
                 if let Ok(d) = poses.cast::<PyDict>() {
@@ -449,7 +449,7 @@ impl Controller {
 
     /// The tip pose at the last command: ``(position (3,), rotation (3, 3))``.
     #[getter]
-    fn tip<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    fn tip<'py>(&self, py: Python<'py>) -> PyResult<PoseArrays<'py>> {
         let c = lock(&self.inner);
         let f = c.frames()[c.problem().dof()];
         let rows: Vec<Vec<f64>> = f.r.iter().map(|r| r.to_vec()).collect();
@@ -491,10 +491,7 @@ impl Controller {
 
     /// The joint limits in force: ``(lower, upper, velocity)`` arrays of shape (n,).
     #[getter]
-    fn limits<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+    fn limits<'py>(&self, py: Python<'py>) -> LimitArrays<'py> {
         let c = lock(&self.inner);
         let b = c.bounds();
         (

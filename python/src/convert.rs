@@ -3,23 +3,49 @@
 //! with the library's [`elude::Error::Dimension`] message; values are checked finite where the
 //! library requires it (joint vectors, poses).
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::errors::{to_py, value_error};
 
-/// `obj` as a 1-D float64 array (read-only view).
-pub fn array1<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<PyReadonlyArray1<'py, f64>> {
-    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
-        return Ok(a.readonly());
+/// `(position (3,), rotation (3, 3))`.
+pub type PoseArrays<'py> = (Bound<'py, numpy::PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// `(lower, upper, velocity)` limits, each `(n,)`.
+pub type LimitArrays<'py> =
+    (Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>);
+
+/// An array's values in C order and its shape.
+pub struct Floats {
+    /// The values, row-major.
+    pub data: Vec<f64>,
+    /// The shape.
+    pub shape: Vec<usize>,
+}
+
+/// The values of a float64 array, copied (contiguous arrays in one copy, without numpy's borrow
+/// tracking: the inputs of a tick are a few numbers).
+fn copy(a: &Bound<'_, PyArrayDyn<f64>>) -> Floats {
+    let shape = a.shape().to_vec();
+    let data = match a.to_vec() {
+        Ok(v) => v,
+        Err(_) => a.readonly().as_array().iter().copied().collect(),
+    };
+    Floats { data, shape }
+}
+
+/// `obj` (a float64 array, or any array-like through `numpy.ascontiguousarray`) as values and shape.
+pub fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Floats> {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        return Ok(copy(a));
     }
     let arr = asarray(obj, what)?;
     let a =
-        arr.cast_into::<PyArray1<f64>>().map_err(|_| value_error(format!("{what}: expected a 1-D array")))?;
-    Ok(a.readonly())
+        arr.cast::<PyArrayDyn<f64>>().map_err(|_| value_error(format!("{what}: not an array of numbers")))?;
+    Ok(copy(a))
 }
 
-/// `obj` as a 2-D float64 array (read-only view).
+/// `obj` as a 2-D float64 array (read-only view; for large inputs).
 pub fn array2<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<PyReadonlyArray2<'py, f64>> {
     if let Ok(a) = obj.cast::<PyArray2<f64>>() {
         return Ok(a.readonly());
@@ -37,45 +63,44 @@ fn asarray<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyAn
         .map_err(|e| value_error(format!("{what}: not an array of numbers ({e})")))
 }
 
+/// The values of a 1-D array.
+pub fn vector_any(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    let f = floats(obj, what)?;
+    if f.shape.len() != 1 {
+        return Err(value_error(format!("{what}: expected a 1-D array, got shape {:?}", f.shape)));
+    }
+    Ok(f.data)
+}
+
 /// A vector of `n` numbers.
 pub fn vector(obj: &Bound<'_, PyAny>, what: &'static str, n: usize) -> PyResult<Vec<f64>> {
-    let a = array1(obj, what)?;
-    let got = a.len();
-    if got != n {
-        return Err(to_py(elude::Error::Dimension { what, expected: n, got }));
+    let v = vector_any(obj, what)?;
+    if v.len() != n {
+        return Err(to_py(elude::Error::Dimension { what, expected: n, got: v.len() }));
     }
-    match a.as_slice() {
-        Ok(s) => Ok(s.to_vec()),
-        Err(_) => Ok(a.as_array().iter().copied().collect()),
-    }
+    Ok(v)
 }
 
 /// A 3-vector, finite.
 pub fn vec3(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<[f64; 3]> {
-    let a = array1(obj, what)?;
-    let got = a.len();
-    if got != 3 {
-        return Err(to_py(elude::Error::Dimension { what, expected: 3, got }));
-    }
-    let v = a.as_array();
+    let v = vector(obj, what, 3)?;
     let out = [v[0], v[1], v[2]];
     finite(what, &out)?;
     Ok(out)
 }
 
+/// A 3×3 matrix from row-major values.
+pub fn rows3(f: &Floats, what: &str) -> PyResult<[[f64; 3]; 3]> {
+    if f.shape != [3, 3] {
+        return Err(value_error(format!("{what}: expected shape (3, 3), got {:?}", f.shape)));
+    }
+    let d = &f.data;
+    Ok([[d[0], d[1], d[2]], [d[3], d[4], d[5]], [d[6], d[7], d[8]]])
+}
+
 /// A 3×3 matrix, rows first, finite.
 pub fn mat3(obj: &Bound<'_, PyAny>, what: &'static str) -> PyResult<[[f64; 3]; 3]> {
-    let a = array2(obj, what)?;
-    let shape = a.shape();
-    if shape != [3, 3] {
-        return Err(value_error(format!("{what}: expected shape (3, 3), got {shape:?}")));
-    }
-    let v = a.as_array();
-    let out = [
-        [v[(0, 0)], v[(0, 1)], v[(0, 2)]],
-        [v[(1, 0)], v[(1, 1)], v[(1, 2)]],
-        [v[(2, 0)], v[(2, 1)], v[(2, 2)]],
-    ];
+    let out = rows3(&floats(obj, what)?, what)?;
     finite(what, out.as_flattened())?;
     Ok(out)
 }

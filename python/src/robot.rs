@@ -13,7 +13,13 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods}
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use rayon::prelude::*;
+
 use crate::convert::{array2, vector};
+
+/// Configurations per task of [`Robot::fk_batch`].
+const BATCH_CHUNK: usize = 256;
+use crate::convert::{LimitArrays, PoseArrays};
 use crate::errors::{IntoPy, guard, value_error};
 
 /// A robot arm: the serial chain from a root link to a tip link.
@@ -132,10 +138,7 @@ impl Robot {
     /// [rad or m] (``-inf``/``inf`` for continuous joints) and velocity limits [rad/s or m/s]
     /// (``inf`` where the URDF gives none).
     #[getter]
-    fn limits<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+    fn limits<'py>(&self, py: Python<'py>) -> LimitArrays<'py> {
         let b = &self.bounds;
         (
             PyArray1::from_slice(py, &b.lower),
@@ -165,11 +168,7 @@ impl Robot {
     /// Forward kinematics of the tip: ``(position (3,), rotation (3, 3))`` at ``q`` (shape ``(n,)``).
     /// The rotation's columns are the tip axes in the base frame. Raises ``ValueError`` for a wrong
     /// length or a non-finite value.
-    fn fk<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<PoseArrays<'py>> {
         guard(|| {
             let q = vector(q, "q", self.chain.dof())?;
             let tip = self.tip(&q).py()?;
@@ -207,7 +206,7 @@ impl Robot {
 
     /// Forward kinematics of many configurations: ``Q`` of shape ``(m, n)`` gives the tip poses as
     /// homogeneous matrices, shape ``(m, 4, 4)`` (``T[:3, :3]`` the rotation, ``T[:3, 3]`` the
-    /// position [m]). Computed in Rust without the Python interpreter lock.
+    /// position [m]). Computed in Rust on all cores (rayon), without the Python interpreter lock.
     fn fk_batch<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         guard(|| {
             let n = self.chain.dof();
@@ -234,17 +233,22 @@ impl Robot {
                 let mut w = out.readwrite();
                 let s = w.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
                 let chain = &self.chain;
+                // Chunks of configurations over rayon's threads, one frame buffer per chunk.
                 py.detach(|| {
-                    let mut frames = vec![Frame::default(); n + 1];
-                    for (row, t) in qs.chunks_exact(n.max(1)).zip(s.chunks_exact_mut(16)) {
-                        forward(chain, row, &mut frames);
-                        let f = &frames[n];
-                        for i in 0..3 {
-                            t[4 * i..4 * i + 3].copy_from_slice(&f.r[i]);
-                            t[4 * i + 3] = f.p[i];
-                        }
-                        t[15] = 1.0;
-                    }
+                    s.par_chunks_mut(16 * BATCH_CHUNK).zip(qs.par_chunks(n * BATCH_CHUNK)).for_each(
+                        |(out, qs)| {
+                            let mut frames = vec![Frame::default(); n + 1];
+                            for (row, t) in qs.chunks_exact(n).zip(out.chunks_exact_mut(16)) {
+                                forward(chain, row, &mut frames);
+                                let f = &frames[n];
+                                for i in 0..3 {
+                                    t[4 * i..4 * i + 3].copy_from_slice(&f.r[i]);
+                                    t[4 * i + 3] = f.p[i];
+                                }
+                                t[15] = 1.0;
+                            }
+                        },
+                    )
                 });
             }
             Ok(out)

@@ -119,7 +119,7 @@ pub struct RunResult {
 
 fn rows<'py>(py: Python<'py>, v: &[f64], cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let a = PyArray1::from_slice(py, v);
-    Ok(a.reshape([v.len() / cols.max(1), cols])?)
+    a.reshape([v.len() / cols.max(1), cols])
 }
 
 #[pymethods]

@@ -9,10 +9,10 @@
 use std::sync::{Arc, Mutex};
 
 use elude::inverse::objective::{FunctionTerm, GradientFn, HessianFn, ValueFn};
-use numpy::{PyArray1, PyUntypedArrayMethods};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::convert::{array1, array2};
+use crate::convert::floats;
 use crate::errors::value_error;
 
 /// The first exception raised by a term's Python functions, if any.
@@ -141,17 +141,15 @@ impl PythonTerm {
                 Python::attach(|py| {
                     let r = (|| -> PyResult<()> {
                         let v = g.bind(py).call1((PyArray1::from_slice(py, q),))?;
-                        let a = array1(&v, "gradient")?;
-                        if a.len() != out.len() {
+                        let a = floats(&v, "gradient")?;
+                        if a.shape != [out.len()] {
                             return Err(value_error(format!(
                                 "PythonTerm gradient: expected shape ({},), got {:?}",
                                 out.len(),
-                                a.shape()
+                                a.shape
                             )));
                         }
-                        for (o, x) in out.iter_mut().zip(a.as_array().iter()) {
-                            *o = *x;
-                        }
+                        out.copy_from_slice(&a.data);
                         Ok(())
                     })();
                     if let Err(e) = r {
@@ -172,17 +170,15 @@ impl PythonTerm {
                 Python::attach(|py| {
                     let r = (|| -> PyResult<()> {
                         let v = h.bind(py).call1((PyArray1::from_slice(py, q),))?;
-                        let a = array2(&v, "hessian")?;
+                        let a = floats(&v, "hessian")?;
                         let n = q.len();
-                        if a.shape() != [n, n] {
+                        if a.shape != [n, n] {
                             return Err(value_error(format!(
                                 "PythonTerm hessian: expected shape ({n}, {n}), got {:?}",
-                                a.shape()
+                                a.shape
                             )));
                         }
-                        for (o, x) in out.iter_mut().zip(a.as_array().iter()) {
-                            *o = *x;
-                        }
+                        out.copy_from_slice(&a.data);
                         Ok(())
                     })();
                     if let Err(e) = r {

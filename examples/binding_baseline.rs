@@ -1,0 +1,119 @@
+//! The Rust side of the Python bindings' overhead measurement (`python/benches/overhead.py` runs
+//! this and the same calls through Python, side by side): the cost of [`Controller::step`] on the
+//! built-in 7-joint arm with a sphere whose pose is set every tick, and of the tip's forward
+//! kinematics, measured exactly as the Python script measures them.
+//!
+//! Prints one JSON object: per-call times in nanoseconds (the median over repetitions of the mean
+//! over a repetition's calls) and, for the controller, the total corrections (so that the Python
+//! run can check it did the same work).
+//!
+//! ```sh
+//! cargo run --release --example binding_baseline
+//! ```
+
+use std::time::Instant;
+
+use elude::avoidance::obstacle::motion::Pose;
+use elude::control::{Controller, ControllerSettings, LimitSettings};
+use elude::inverse::task::Target;
+use elude::kinematics::forward::{Frame, forward};
+use elude::scalar::{IDENTITY, axis_angle, mat_mul};
+
+/// The scene of `python/benches/overhead.py` (its `BALL`, `SOLVER` and `Q0`).
+const SCENE: &str = r#"
+name = "binding_baseline"
+dt = 0.001
+q0 = [0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0]
+[robot]
+builtin = "arm7"
+[task]
+kind = "pose"
+[path]
+kind = "fixed"   # unused: the loop gives the targets
+point = [0.0, 0.0, 0.0]
+duration = 1.0
+[solver]
+jacobian = "reuse"
+warm_start = "quadratic"
+[[objective]]
+kind = "min_displacement"
+[[obstacles]]
+name = "ball"
+shape = { kind = "sphere", r = 0.08 }
+pose = { xyz = [0.25, -0.6, 0.9] }
+[[obstacles.constraints]]
+kind = "euclidean"
+margin = 0.05
+weight = 0.01
+penalty = { kind = "limited_internal", h0 = -0.2 }
+"#;
+
+/// Ticks per repetition and repetitions.
+const TICKS: usize = 5000;
+const REPS: usize = 7;
+/// Forward-kinematics calls per repetition.
+const FK_CALLS: usize = 200_000;
+
+/// The target and the sphere at tick `k` (the same formulas as the Python script).
+fn inputs(k: usize, p0: [f64; 3], r0: [[f64; 3]; 3]) -> (Target, [f64; 3]) {
+    let t = k as f64 * 0.001;
+    let w = 2.0 * std::f64::consts::PI * 0.5 * t;
+    let position = [p0[0], p0[1] + 0.05 * w.sin(), p0[2] + 0.05 * (1.0 - w.cos())];
+    let rotation = mat_mul(&axis_angle(&[0.0, 0.0, 1.0], 0.3 * w.sin()), &r0);
+    let s = (t / 5.0).min(1.0);
+    let ball = [0.25, -0.6 + 1.0 * s, 0.9 - 0.15 * (std::f64::consts::PI * s).sin()];
+    (Target { position, rotation }, ball)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() -> Result<(), elude::Error> {
+    let file = elude::runs::scenario::ScenarioFile::parse(SCENE, "binding_baseline", None)?;
+    let mut step_ns = Vec::with_capacity(REPS);
+    let mut iterations = 0;
+    for _ in 0..REPS {
+        let built = file.resolve(None)?.build()?;
+        let chain = built.problem.chain.clone();
+        let monitor = built.scene.monitor(&chain)?.expect("the sphere has an exact shape");
+        let settings = ControllerSettings::new(built.settings, LimitSettings::default(), built.dt);
+        let (mut c, _) = Controller::new(built.problem, settings, &built.q0)?
+            .with_scene(&built.scene)
+            .with_monitor(Box::new(monitor));
+        let tip = c.frames()[chain.dof()];
+        iterations = 0;
+        let start = Instant::now();
+        for k in 1..=TICKS {
+            let (target, ball) = inputs(k, tip.p, tip.r);
+            c.set_obstacle_pose(0, &Pose { rotation: IDENTITY, translation: ball }, None)?;
+            let tick = c.step(&target);
+            iterations += tick.report.iterations;
+            std::hint::black_box(c.q());
+        }
+        step_ns.push(start.elapsed().as_secs_f64() * 1e9 / TICKS as f64);
+    }
+    let chain = elude::model::robots::arm7();
+    let q = [0.1, -0.2, 0.3, -1.0, 0.5, 0.2, -0.4];
+    let mut frames = vec![Frame::default(); chain.dof() + 1];
+    let mut fk_ns = Vec::with_capacity(REPS);
+    for _ in 0..REPS {
+        let start = Instant::now();
+        for _ in 0..FK_CALLS {
+            // What Robot.fk does in Rust: check q, forward kinematics into a kept buffer.
+            chain.check_q(std::hint::black_box(&q))?;
+            forward(&chain, &q, &mut frames);
+            std::hint::black_box(&frames[chain.dof()]);
+        }
+        fk_ns.push(start.elapsed().as_secs_f64() * 1e9 / FK_CALLS as f64);
+    }
+    println!(
+        "{{\"step_ns\": {:.1}, \"step_ns_reps\": {:?}, \"step_iterations\": {iterations}, \"ticks\": {TICKS}, \"fk_ns\": {:.1}, \"fk_ns_reps\": {:?}}}",
+        median(step_ns.clone()),
+        step_ns.iter().map(|v| (v * 10.0).round() / 10.0).collect::<Vec<_>>(),
+        median(fk_ns.clone()),
+        fk_ns.iter().map(|v| (v * 10.0).round() / 10.0).collect::<Vec<_>>(),
+    );
+    Ok(())
+}

@@ -1,0 +1,148 @@
+"""What a call through the Python bindings costs on top of the Rust call, measured side by side.
+
+Runs the Rust baseline (``cargo run --release --example binding_baseline``, the same scene and
+inputs), then the same calls through Python:
+
+* ``Controller.step``: the built-in 7-joint arm, pose task, a sphere whose pose is given every tick
+  (``obstacle_poses``), 5000 ticks per repetition; both sides must do the same corrections (checked);
+* ``Robot.fk`` at one configuration (float64 numpy array in, position and rotation arrays out);
+* ``Robot.fk_batch`` of 10 000 configurations against a Python loop over ``Robot.fk``.
+
+Each figure is the median over 7 repetitions of the mean time per call in a repetition.
+
+    python python/benches/overhead.py [--json out.json]
+"""
+
+import argparse
+import json
+import pathlib
+import subprocess
+import time
+
+import numpy as np
+
+import elude
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+Q0 = np.array([0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0])
+BALL = {
+    "name": "ball",
+    "shape": {"kind": "sphere", "r": 0.08},
+    "pose": {"xyz": [0.25, -0.6, 0.9]},
+    "constraints": [
+        {"kind": "euclidean", "margin": 0.05, "weight": 0.01, "penalty": {"kind": "limited_internal", "h0": -0.2}}
+    ],
+}
+SOLVER = {"jacobian": "reuse", "warm_start": "quadratic"}
+TICKS, REPS, FK_CALLS, BATCH = 5000, 7, 200_000, 10_000
+
+
+def axis_angle_z(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def inputs(p0, r0):
+    """The targets and sphere positions of the Rust baseline (examples/binding_baseline.rs)."""
+    out = []
+    for k in range(1, TICKS + 1):
+        t = k * 0.001
+        w = 2 * np.pi * 0.5 * t
+        position = np.array([p0[0], p0[1] + 0.05 * np.sin(w), p0[2] + 0.05 * (1 - np.cos(w))])
+        rotation = axis_angle_z(0.3 * np.sin(w)) @ r0
+        s = min(t / 5.0, 1.0)
+        ball = np.array([0.25, -0.6 + 1.0 * s, 0.9 - 0.15 * np.sin(np.pi * s)])
+        out.append((position, rotation, [ball]))
+    return out
+
+
+def python_step():
+    robot = elude.Robot.builtin("arm7")
+    per_call, iterations = [], None
+    for _ in range(REPS):
+        c = elude.Controller(robot, objective=[{"kind": "min_displacement"}], obstacles=[BALL], settings={"solver": SOLVER}, q0=Q0)
+        p0, r0 = c.tip
+        seq = inputs(p0, r0)
+        total = 0
+        step = c.step
+        start = time.perf_counter_ns()
+        for position, rotation, poses in seq:
+            total += step(position, rotation, poses).iterations
+        per_call.append((time.perf_counter_ns() - start) / TICKS)
+        iterations = total
+    return float(np.median(per_call)), per_call, iterations
+
+
+def python_fk():
+    robot = elude.Robot.builtin("arm7")
+    q = np.array([0.1, -0.2, 0.3, -1.0, 0.5, 0.2, -0.4])
+    fk = robot.fk
+    per_call = []
+    for _ in range(REPS):
+        start = time.perf_counter_ns()
+        for _ in range(FK_CALLS):
+            fk(q)
+        per_call.append((time.perf_counter_ns() - start) / FK_CALLS)
+    return float(np.median(per_call)), per_call
+
+
+def batch():
+    robot = elude.Robot.builtin("arm7")
+    lower, upper, _ = robot.limits
+    Q = np.random.default_rng(0).uniform(lower, upper, size=(BATCH, 7))
+    loop, batched = [], []
+    for _ in range(REPS):
+        start = time.perf_counter_ns()
+        T = robot.fk_batch(Q)
+        batched.append(time.perf_counter_ns() - start)
+        start = time.perf_counter_ns()
+        poses = [robot.fk(q) for q in Q]
+        loop.append(time.perf_counter_ns() - start)
+    assert all(np.array_equal(T[i, :3, 3], poses[i][0]) for i in range(0, BATCH, 997))
+    return float(np.median(batched)), float(np.median(loop))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", type=pathlib.Path, help="also write the figures to this file")
+    args = parser.parse_args()
+    out = subprocess.run(
+        ["cargo", "run", "--quiet", "--release", "--example", "binding_baseline"],
+        cwd=REPO, check=True, capture_output=True, text=True,
+    ).stdout
+    rust = json.loads(out.strip().splitlines()[-1])
+    step_ns, step_reps, iterations = python_step()
+    if iterations != rust["step_iterations"]:
+        raise SystemExit(f"not the same work: Python {iterations} corrections, Rust {rust['step_iterations']}")
+    fk_ns, fk_reps = python_fk()
+    batch_ns, loop_ns = batch()
+    figures = {
+        "step_rust_ns": rust["step_ns"],
+        "step_python_ns": step_ns,
+        "step_overhead_ns": step_ns - rust["step_ns"],
+        "fk_rust_ns": rust["fk_ns"],
+        "fk_python_ns": fk_ns,
+        "fk_overhead_ns": fk_ns - rust["fk_ns"],
+        "fk_batch_10000_ms": batch_ns / 1e6,
+        "fk_loop_10000_ms": loop_ns / 1e6,
+        "batch_speedup": loop_ns / batch_ns,
+        "step_rust_reps_ns": rust["step_ns_reps"],
+        "step_python_reps_ns": [round(v, 1) for v in step_reps],
+        "fk_rust_reps_ns": rust["fk_ns_reps"],
+        "fk_python_reps_ns": [round(v, 1) for v in fk_reps],
+        "corrections": iterations,
+    }
+    print(f"{'call':<34} {'Rust':>10} {'Python':>10} {'overhead':>10}")
+    print(f"{'Controller.step (arm7 + sphere)':<34} {rust['step_ns'] / 1e3:>8.2f}µs {step_ns / 1e3:>8.2f}µs {(step_ns - rust['step_ns']) / 1e3:>8.2f}µs")
+    print(f"{'Robot.fk':<34} {rust['fk_ns'] / 1e3:>8.2f}µs {fk_ns / 1e3:>8.2f}µs {(fk_ns - rust['fk_ns']) / 1e3:>8.2f}µs")
+    print(
+        f"fk_batch of {BATCH}: {batch_ns / 1e6:.2f} ms; Python loop over fk: {loop_ns / 1e6:.2f} ms; "
+        f"batch {loop_ns / batch_ns:.1f}x faster"
+    )
+    print(f"(median of {REPS} repetitions; {TICKS} ticks, {iterations} corrections on both sides)")
+    if args.json:
+        args.json.write_text(json.dumps(figures, indent=2))
+
+
+if __name__ == "__main__":
+    main()
