@@ -8,6 +8,7 @@ use std::path::PathBuf;
 
 use elude::Chain;
 use elude::control::{Bounds, LimitSettings};
+use elude::kinematics::batch::tip_transforms;
 use elude::kinematics::forward::{Frame, forward, jacobian};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -206,7 +207,8 @@ impl Robot {
 
     /// Forward kinematics of many configurations: ``Q`` of shape ``(m, n)`` gives the tip poses as
     /// homogeneous matrices, shape ``(m, 4, 4)`` (``T[:3, :3]`` the rotation, ``T[:3, 3]`` the
-    /// position [m]). Computed in Rust on all cores (rayon), without the Python interpreter lock.
+    /// position [m]). Computed in Rust on all cores (rayon) without the Python interpreter lock; equal
+    /// to ``fk`` of each row to the last bit.
     fn fk_batch<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         guard(|| {
             let n = self.chain.dof();
@@ -216,9 +218,14 @@ impl Robot {
                 return Err(value_error(format!("Q: expected shape (m, {n}), got {shape:?}")));
             }
             let m = shape[0];
-            let qs: Vec<f64> = match a.as_slice() {
-                Ok(s) => s.to_vec(),
-                Err(_) => a.as_array().iter().copied().collect(),
+            // A C-contiguous input is read in place (one borrow); any other layout is copied.
+            let copied: Vec<f64>;
+            let qs: &[f64] = match a.as_slice() {
+                Ok(s) => s,
+                Err(_) => {
+                    copied = a.as_array().iter().copied().collect();
+                    &copied
+                }
             };
             if let Some(i) = qs.iter().position(|v| !v.is_finite()) {
                 return Err(value_error(format!(
@@ -233,23 +240,14 @@ impl Robot {
                 let mut w = out.readwrite();
                 let s = w.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
                 let chain = &self.chain;
-                // Chunks of configurations over rayon's threads, one frame buffer per chunk.
+                // Chunks of configurations over rayon's threads, each through the library's batch
+                // kernel (lanes of configurations in vector registers, bit-identical to fk).
                 py.detach(|| {
-                    s.par_chunks_mut(16 * BATCH_CHUNK).zip(qs.par_chunks(n * BATCH_CHUNK)).for_each(
-                        |(out, qs)| {
-                            let mut frames = vec![Frame::default(); n + 1];
-                            for (row, t) in qs.chunks_exact(n).zip(out.chunks_exact_mut(16)) {
-                                forward(chain, row, &mut frames);
-                                let f = &frames[n];
-                                for i in 0..3 {
-                                    t[4 * i..4 * i + 3].copy_from_slice(&f.r[i]);
-                                    t[4 * i + 3] = f.p[i];
-                                }
-                                t[15] = 1.0;
-                            }
-                        },
-                    )
-                });
+                    s.par_chunks_mut(16 * BATCH_CHUNK)
+                        .zip(qs.par_chunks(n * BATCH_CHUNK))
+                        .try_for_each(|(out, qs)| tip_transforms(chain, qs, out))
+                })
+                .py()?;
             }
             Ok(out)
         })

@@ -2,6 +2,7 @@
 //! Jacobian, the chain rule that turns point derivatives into joint derivatives, and rigid-body
 //! dynamics (inverse dynamics for the torque figures).
 
+pub mod batch;
 pub mod chainrule;
 pub mod dynamics;
 pub mod forward;

@@ -1,0 +1,153 @@
+//! Forward kinematics of many configurations at once: the tip pose of each row of a joint matrix, as
+//! a homogeneous transform.
+//!
+//! Frames and units as in [`super::forward`]: the tip frame in the base frame, metres and radians.
+//! `qs` holds `m` configurations row by row (`m × n`, row-major); the result holds `m` transforms
+//! `T = [R p; 0 0 0 1]`, each 4 × 4 row-major (16 numbers).
+//!
+//! [`LANES`] configurations go through the chain together in structure-of-arrays form (one `[f64;
+//! LANES]` per matrix entry), so that the frame products compile to vector instructions. Each lane
+//! performs exactly the floating-point operations of [`super::forward::forward`] on `f64`, in the
+//! same order (the recursion `p' = p + R·t_k`, `R' = R·R_k`, then the joint's rotation or
+//! translation, and the tip placement), so the results are bit-identical to
+//! [`super::forward::tip_pose`]; only the bookkeeping differs (no per-joint frames are stored).
+
+use crate::error::{Error, Result, check_finite};
+use crate::model::chain::Chain;
+use crate::scalar::{Mat3, axis_angle_sc};
+
+/// Configurations computed together.
+pub const LANES: usize = 4;
+
+type Lanes = [f64; LANES];
+
+/// The tip transforms of the `m = qs.len() / n` configurations in `qs` (`m × n`, row-major) into
+/// `out` (`m × 16`, each transform row-major). Errors: `qs` not a whole number of rows, `out` of the
+/// wrong length, or a non-finite joint value.
+pub fn tip_transforms(chain: &Chain, qs: &[f64], out: &mut [f64]) -> Result<()> {
+    let n = chain.dof();
+    if n == 0 || qs.len() % n != 0 {
+        return Err(Error::Dimension {
+            what: "joint matrix (a multiple of the joints)",
+            expected: n,
+            got: qs.len(),
+        });
+    }
+    let m = qs.len() / n;
+    if out.len() != 16 * m {
+        return Err(Error::Dimension {
+            what: "transforms (16 per configuration)",
+            expected: 16 * m,
+            got: out.len(),
+        });
+    }
+    check_finite("q", qs)?;
+    let full = m / LANES * LANES;
+    for (q, t) in qs[..full * n].chunks_exact(LANES * n).zip(out[..16 * full].chunks_exact_mut(16 * LANES)) {
+        lanes(chain, q, t);
+    }
+    let mut frames = vec![super::forward::Frame::default(); n + 1];
+    for (q, t) in qs[full * n..].chunks_exact(n).zip(out[16 * full..].chunks_exact_mut(16)) {
+        super::forward::forward(chain, q, &mut frames);
+        let f = &frames[n];
+        for i in 0..3 {
+            t[4 * i..4 * i + 3].copy_from_slice(&f.r[i]);
+            t[4 * i + 3] = f.p[i];
+        }
+        t[12..].copy_from_slice(&[0.0, 0.0, 0.0, 1.0]);
+    }
+    Ok(())
+}
+
+/// `r · b` per lane for a constant `b` (the order of [`crate::scalar::mat_mul_f64`]).
+#[inline(always)]
+fn mul_const(r: &[[Lanes; 3]; 3], b: &Mat3<f64>) -> [[Lanes; 3]; 3] {
+    let mut out = [[[0.0; LANES]; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            for l in 0..LANES {
+                out[i][j][l] = r[i][0][l] * b[0][j] + r[i][1][l] * b[1][j] + r[i][2][l] * b[2][j];
+            }
+        }
+    }
+    out
+}
+
+/// `p + r · t` per lane (the order of [`crate::scalar::mat_vec`] then the sum).
+#[inline(always)]
+fn advance(p: &mut [Lanes; 3], r: &[[Lanes; 3]; 3], t: &[f64; 3]) {
+    for i in 0..3 {
+        for l in 0..LANES {
+            p[i][l] = p[i][l] + (r[i][0][l] * t[0] + r[i][1][l] * t[1] + r[i][2][l] * t[2]);
+        }
+    }
+}
+
+/// [`LANES`] configurations (`q`: `LANES × n`) into `out` (`LANES × 16`).
+fn lanes(chain: &Chain, q: &[f64], out: &mut [f64]) {
+    let n = chain.dof();
+    let mut r = [[[0.0; LANES]; 3]; 3];
+    for (i, row) in r.iter_mut().enumerate() {
+        row[i] = [1.0; LANES];
+    }
+    let mut p = [[0.0; LANES]; 3];
+    for (k, seg) in chain.segments().iter().enumerate() {
+        advance(&mut p, &r, &seg.placement.trans);
+        if !seg.rot_identity {
+            r = mul_const(&r, &seg.placement.rot);
+        }
+        let qk: Lanes = std::array::from_fn(|l| q[l * n + k]);
+        if seg.prismatic {
+            for i in 0..3 {
+                for l in 0..LANES {
+                    let a = r[i][0][l] * seg.axis[0] + r[i][1][l] * seg.axis[1] + r[i][2][l] * seg.axis[2];
+                    p[i][l] = p[i][l] + qk[l] * a;
+                }
+            }
+            continue;
+        }
+        let mut s = [0.0; LANES];
+        let mut c = [0.0; LANES];
+        for l in 0..LANES {
+            (s[l], c[l]) = qk[l].sin_cos();
+        }
+        if let Some((a, b, sign)) = seg.principal {
+            for row in r.iter_mut() {
+                for l in 0..LANES {
+                    let (ra, rb, sl) = (row[a][l], row[b][l], s[l] * sign);
+                    row[a][l] = ra * c[l] + rb * sl;
+                    row[b][l] = rb * c[l] - ra * sl;
+                }
+            }
+        } else {
+            let mut next = [[[0.0; LANES]; 3]; 3];
+            for l in 0..LANES {
+                let m = axis_angle_sc(&seg.axis, s[l], c[l]);
+                for i in 0..3 {
+                    for j in 0..3 {
+                        next[i][j][l] = r[i][0][l] * m[0][j] + r[i][1][l] * m[1][j] + r[i][2][l] * m[2][j];
+                    }
+                }
+            }
+            r = next;
+        }
+    }
+    let tip = chain.tip_placement();
+    let t = tip.trans;
+    let mut pt = p;
+    for i in 0..3 {
+        for l in 0..LANES {
+            pt[i][l] = p[i][l] + (r[i][0][l] * t[0] + r[i][1][l] * t[1] + r[i][2][l] * t[2]);
+        }
+    }
+    let rt = mul_const(&r, &tip.rot);
+    for (l, o) in out.chunks_exact_mut(16).enumerate() {
+        for i in 0..3 {
+            for j in 0..3 {
+                o[4 * i + j] = rt[i][j][l];
+            }
+            o[4 * i + 3] = pt[i][l];
+        }
+        o[12..].copy_from_slice(&[0.0, 0.0, 0.0, 1.0]);
+    }
+}
