@@ -13,8 +13,9 @@ avoidance MuJoCo reports contact). Every millisecond:
    distance between the arm's collision meshes and the sphere (``mj_geomDistance``), and the pose of
    the ``panda_hand_tcp`` body against the target.
 
-elude keeps its own model of the arm for avoidance: capsules between the joint origins with a radius
-of ``LINK_RADIUS`` and a security margin ``MARGIN`` around the sphere; MuJoCo checks the real meshes.
+elude reads the same collision meshes (``package_path``) and avoids the sphere with capsules enclosing
+them and a security margin ``MARGIN`` (``GEOMETRY = "segments"``: capsules of radius ``LINK_RADIUS``
+on the segments between joint origins instead); MuJoCo checks the meshes themselves.
 
     python python/examples/mujoco_panda.py [--seconds 3.5] [--no-avoid] [--plot out.png]
 
@@ -45,9 +46,10 @@ DOWN = np.diag([1.0, -1.0, -1.0])  # tool z axis pointing down (rpy = [pi, 0, 0]
 BALL_RADIUS = 0.08  # [m]
 BALL_FROM, BALL_TO = np.array([-0.3, 0.4, 0.6]), np.array([0.05, 0.15, 0.6])
 BALL_T0, BALL_T1 = 0.3, 2.3  # the sphere moves between these times [s]
-LINK_RADIUS = 0.08  # elude's capsule radius for the Panda links [m]
+LINK_RADIUS = 0.08  # elude's capsule radius for the Panda links with GEOMETRY = "segments" [m]
 MARGIN = 0.08  # elude's security margin around the sphere [m]
 JOINT_LIMITS_WEIGHT = 1.0  # weight of the term keeping the joints from their limits
+GEOMETRY = "collision"  # elude's arm model: the same collision meshes, enclosed by capsules ("segments": capsules on the joint axes)
 SERVO_HZ = 25.0  # bandwidth of MuJoCo's position servos, critically damped [Hz]
 TIP_TOLERANCE = 2e-3  # tip position error at the end, as MuJoCo measures it [m]
 TIP_ANGLE_TOLERANCE = 5e-3  # tip orientation error at the end [rad]
@@ -158,7 +160,12 @@ def simulate(seconds=3.5, avoid=True, shared=SHARED, plot=None):
     tcp = model.body(TIP).id
     arm_geoms = [g for g in range(model.ngeom) if g != ball_geom]
 
-    robot = elude.Robot.from_urdf(shared / "robots" / "panda.urdf", TIP, root="panda_link0")
+    robot = elude.Robot.from_urdf(
+        shared / "robots" / "panda.urdf",
+        TIP,
+        root="panda_link0",
+        package_path=shared / "robots" if GEOMETRY == "collision" else None,
+    )
     assert robot.joint_names == ARM_JOINTS
     sphere = {
         "name": "ball",
@@ -175,6 +182,7 @@ def simulate(seconds=3.5, avoid=True, shared=SHARED, plot=None):
         obstacles=[sphere],
         settings={
             "dt": DT,
+            "geometry": GEOMETRY,
             "link_radius": LINK_RADIUS,
             "avoid": avoid,
             "solver": {"jacobian": "reuse", "warm_start": "quadratic"},
@@ -266,7 +274,7 @@ def _plot(rec, lower, upper, path):
     a.set_ylabel("joint position (MuJoCo sensor) [rad]")
     a.legend(ncol=7, fontsize=7)
     b.plot(rec["t"], rec["mj_distance"], label="MuJoCo: collision meshes to sphere")
-    b.plot(rec["t"], rec["elude_clearance"], label="elude: link capsules to sphere")
+    b.plot(rec["t"], rec["elude_clearance"], label="elude: its clearance monitor (arm bodies to sphere)")
     b.axhline(0.0, color="k", lw=0.5)
     b.set_xlabel("t [s]")
     b.set_ylabel("clearance [m]")

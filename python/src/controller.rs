@@ -8,6 +8,7 @@
 //! `sensor_timeout`, `link_radius`, `avoid`, `solver` (the `[solver]` table) and `limits` (the
 //! `[limits]` table).
 
+use elude::avoidance::arm::{ArmGeometry, Geometry};
 use elude::avoidance::obstacle::motion::Pose;
 use elude::avoidance::scene::{ObstacleSpec, Scene};
 use elude::control::{ControllerSettings, LimitSettings, Twist};
@@ -37,8 +38,13 @@ struct ControllerSpec {
     /// How long [s] an obstacle pose is extrapolated before it is reported stale (default 0.1).
     #[serde(default = "tenth")]
     sensor_timeout: f64,
-    /// Collision radius [m] of links without one in the URDF (needed with obstacles for such links).
+    /// Collision radius [m] of links without one in the URDF (segment geometry, needed with obstacles
+    /// for such links).
     link_radius: Option<f64>,
+    /// The arm's body model: `collision` (the robot's URDF collision bodies, enclosed by capsules) or
+    /// `segments` (capsules between joint origins). Default: `collision` when the robot has bodies
+    /// ([`Robot::bodies`](crate::robot::Robot)), else `segments`.
+    geometry: Option<elude::avoidance::arm::Geometry>,
     /// Whether the obstacles' constraints act (default true; false: clearance only measured).
     #[serde(default = "yes")]
     avoid: bool,
@@ -74,7 +80,10 @@ fn yes() -> bool {
 ///   ``set_obstacle_pose``), starting from the dict's ``pose`` (or its motion at t = 0); a pose not
 ///   updated for ``sensor_timeout`` seconds is held and reported (fault ``obstacle_stale``).
 /// * ``settings``: dict with ``dt`` [s] (default 0.001), ``sensor_timeout`` [s] (0.1),
-///   ``link_radius`` [m] (for links without a collision radius in the URDF), ``avoid`` (True),
+///   ``geometry``: the arm's body model, ``"collision"`` (the robot's URDF collision bodies enclosed
+///   by capsules; the default when ``robot.bodies`` is not empty) or ``"segments"`` (capsules between
+///   joint origins), ``link_radius`` [m] (segments: for links without a collision radius in the
+///   URDF), ``avoid`` (True),
 ///   ``solver`` (a scenario file's ``[solver]`` table) and ``limits`` (its ``[limits]`` table).
 /// * ``q0``: the start configuration, shape ``(n,)`` (default: zeros).
 ///
@@ -297,7 +306,24 @@ impl Controller {
                 Some(o) => from_python(o, "obstacles")?,
                 None => vec![],
             };
-            let scene = Scene::build(&specs, &chain, spec.link_radius, spec.avoid).py()?;
+            let geometry = match (spec.geometry, &robot.parts) {
+                (Some(Geometry::Segments), _) | (None, None) => None,
+                (Some(Geometry::Collision) | None, Some(parts)) => {
+                    Some(ArmGeometry::collision(&chain, parts).py()?)
+                }
+                (Some(Geometry::Collision), None) => {
+                    return Err(value_error(
+                        "settings.geometry = \"collision\": the robot has no collision bodies (its URDF has no \
+                         <collision> elements, or its meshes need Robot.from_urdf(..., package_path=...)); \
+                         use \"segments\" with settings.link_radius",
+                    ));
+                }
+            };
+            let scene = match geometry {
+                Some(g) => Scene::build_on(&specs, &chain, g, spec.avoid),
+                None => Scene::build(&specs, &chain, spec.link_radius, spec.avoid),
+            }
+            .py()?;
             for (w, term) in scene.constraint_terms() {
                 objective_terms.push(w, term).py()?;
             }

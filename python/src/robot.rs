@@ -10,6 +10,7 @@ use elude::Chain;
 use elude::control::{Bounds, LimitSettings};
 use elude::kinematics::batch::tip_transforms;
 use elude::kinematics::forward::{Frame, forward, jacobian};
+use elude::model::bodies::{Body, load_bodies, load_bodies_file};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -33,7 +34,9 @@ use crate::errors::{IntoPy, guard, value_error};
 pub struct Robot {
     pub(crate) chain: Chain,
     bounds: Bounds,
-    bodies: Vec<(usize, elude::model::bodies::Body)>,
+    /// The URDF collision bodies per rigid part (`[0]` the base, `[k + 1]` moved by joint `k`), when
+    /// they could be loaded: the arm's body model for avoidance by default.
+    pub(crate) parts: Option<Vec<Vec<Body>>>,
     frames: std::sync::Mutex<Vec<Frame<f64>>>,
 }
 
@@ -41,7 +44,7 @@ impl Robot {
     pub(crate) fn new(chain: Chain) -> elude::Result<Self> {
         let bounds = Bounds::new(&chain, &LimitSettings::default())?;
         let frames = vec![Frame::default(); chain.dof() + 1];
-        Ok(Robot { chain, bounds, bodies: vec![], frames: std::sync::Mutex::new(frames) })
+        Ok(Robot { chain, bounds, parts: None, frames: std::sync::Mutex::new(frames) })
     }
 
     /// The tip frame at `q` (length checked).
@@ -61,7 +64,8 @@ impl Robot {
     /// ``package_path``: a folder or a list of folders where ``package://NAME/rest`` mesh URIs are
     /// looked up (as ``DIR/NAME/rest``). With it, the links' collision bodies (meshes as convex
     /// hulls) are loaded and checked, and listed by ``bodies``; a mesh that cannot be found or read
-    /// raises ``ValueError``.
+    /// raises ``ValueError``. Without it, the collision bodies are loaded when they need no package
+    /// root (primitives, relative mesh paths), and otherwise left out (``bodies`` is empty).
     ///
     /// Raises ``ValueError`` for a missing or malformed file or an unknown link (the message names
     /// the element and the valid choices).
@@ -85,14 +89,13 @@ impl Robot {
         guard(|| {
             let chain = elude::model::urdf::load_file(&path, root, Some(tip), &[]).py()?;
             let mut robot = Robot::new(chain).py()?;
-            if !roots.is_empty() {
-                let parts = elude::model::bodies::load_bodies_file(&path, &robot.chain, &roots).py()?;
-                robot.bodies = parts
-                    .into_iter()
-                    .enumerate()
-                    .flat_map(|(k, v)| v.into_iter().map(move |b| (k, b)))
-                    .collect();
+            robot.parts = if roots.is_empty() {
+                // Without package roots, only bodies that need none (primitives, relative mesh paths).
+                load_bodies_file(&path, &robot.chain, &[]).ok()
+            } else {
+                Some(load_bodies_file(&path, &robot.chain, &roots).py()?)
             }
+            .filter(|parts| parts.iter().any(|p| !p.is_empty()));
             Ok(robot)
         })
     }
@@ -102,7 +105,16 @@ impl Robot {
     /// name (the message lists the valid ones).
     #[staticmethod]
     fn builtin(name: &str) -> PyResult<Self> {
-        guard(|| Robot::new(elude::model::robots::builtin(name).py()?).py())
+        guard(|| {
+            let mut robot = Robot::new(elude::model::robots::builtin(name).py()?).py()?;
+            if name == "arm7" {
+                let parts =
+                    load_bodies(elude::model::robots::ARM7_URDF, "arm7.urdf", &robot.chain, &[], None)
+                        .py()?;
+                robot.parts = Some(parts);
+            }
+            Ok(robot)
+        })
     }
 
     /// The robot's name (URDF ``<robot name>``).
@@ -148,13 +160,16 @@ impl Robot {
         )
     }
 
-    /// The collision bodies read with ``package_path`` (empty without it): one dict per body with
-    /// ``part`` (0: the base, ``k + 1``: moved by joint ``k``), ``link``, ``kind`` (sphere, capsule,
-    /// cylinder, box, mesh), ``source`` and ``volume`` [m³].
+    /// The URDF collision bodies (empty when the URDF has none, or when its meshes need a
+    /// ``package_path`` that was not given): one dict per body with ``part`` (0: the base, ``k + 1``:
+    /// moved by joint ``k``), ``link``, ``kind`` (sphere, capsule, cylinder, box, mesh), ``source``
+    /// and ``volume`` [m³]. A ``Controller`` avoids obstacles with these bodies (enclosed by capsules)
+    /// when they are present, else with capsules on the segments between joint origins.
     #[getter]
     fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let list = PyList::empty(py);
-        for (part, b) in &self.bodies {
+        let all = self.parts.iter().flatten().enumerate().flat_map(|(k, v)| v.iter().map(move |b| (k, b)));
+        for (part, b) in all {
             let d = PyDict::new(py);
             d.set_item("part", part)?;
             d.set_item("link", &b.link)?;

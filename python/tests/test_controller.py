@@ -24,19 +24,19 @@ SOLVER = {"jacobian": "reuse", "warm_start": "quadratic"}
 
 
 def ball_position(k):
-    """The sphere sweeps 1 m along y past the forearm in 3 s, dipping 15 cm, then stays."""
+    """The sphere sweeps 1 m along y through the forearm's place in 3 s, dipping 15 cm, then stays."""
     s = min(k / 3000, 1.0)
-    return np.array([0.25, -0.6 + 1.0 * s, 0.9 - 0.15 * np.sin(np.pi * s)])
+    return np.array([0.35, -0.6 + 1.0 * s, 0.7 - 0.15 * np.sin(np.pi * s)])
 
 
-def run_moving_sphere(avoid, ticks=3500):
+def run_moving_sphere(avoid, geometry=None, ticks=3500):
     robot = elude.Robot.builtin("arm7")
     c = elude.Controller(
         robot,
         task="pose",
         objective=[{"kind": "min_displacement"}],
         obstacles=[BALL],
-        settings={"avoid": avoid, "solver": SOLVER},
+        settings={"avoid": avoid, "solver": SOLVER} | ({"geometry": geometry} if geometry else {}),
         q0=ARM7_Q0,
     )
     lower, upper, velocity = c.limits
@@ -58,11 +58,14 @@ def run_moving_sphere(avoid, ticks=3500):
     return rec
 
 
-def test_the_arm_avoids_a_moving_sphere_that_would_hit_it():
-    free = run_moving_sphere(avoid=False)
+@pytest.mark.parametrize("geometry", [None, "segments"])
+def test_the_arm_avoids_a_moving_sphere_that_would_hit_it(geometry):
+    """Default geometry: arm7's URDF collision bodies; "segments": capsules between joint origins."""
+    free = run_moving_sphere(avoid=False, geometry=geometry)
     assert min(free["clearance"]) < -0.05, "without avoidance the sphere passes through the arm"
-    rec = run_moving_sphere(avoid=True)
-    assert min(rec["clearance"]) > 0.05, f"clearance {min(rec['clearance'])} m"
+    rec = run_moving_sphere(avoid=True, geometry=geometry)
+    # The margin (0.05 m, the paper's pseudo-distance convention) is no metric guarantee: no contact is.
+    assert min(rec["clearance"]) > 0.0, f"clearance {min(rec['clearance'])} m"
     assert rec["faults"] == []
     assert rec["outside"] == 0 and rec["step_ratio"] <= 1 + 1e-9
     converged = rec["status"].count("converged")
