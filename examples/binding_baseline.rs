@@ -8,7 +8,7 @@
 //! run can check it did the same work).
 //!
 //! ```sh
-//! cargo run --release --example binding_baseline
+//! cargo run --release --example binding_baseline [-- --reps 7]
 //! ```
 
 use std::time::Instant;
@@ -48,7 +48,7 @@ weight = 0.01
 penalty = { kind = "limited_internal", h0 = -0.2 }
 "#;
 
-/// Ticks per repetition and repetitions.
+/// Ticks per repetition; repetitions (`--reps N` overrides).
 const TICKS: usize = 5000;
 const REPS: usize = 7;
 /// Forward-kinematics calls per repetition.
@@ -71,10 +71,15 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() -> Result<(), elude::Error> {
+    let args: Vec<String> = std::env::args().collect();
+    let reps = match args.iter().position(|a| a == "--reps") {
+        Some(i) => args.get(i + 1).and_then(|v| v.parse().ok()).unwrap_or(REPS).max(1),
+        None => REPS,
+    };
     let file = elude::runs::scenario::ScenarioFile::parse(SCENE, "binding_baseline", None)?;
-    let mut step_ns = Vec::with_capacity(REPS);
+    let mut step_ns = Vec::with_capacity(reps);
     let mut iterations = 0;
-    for _ in 0..REPS {
+    for _ in 0..reps {
         let built = file.resolve(None)?.build()?;
         let chain = built.problem.chain.clone();
         let monitor = built.scene.monitor(&chain)?.expect("the sphere has an exact shape");
@@ -97,8 +102,8 @@ fn main() -> Result<(), elude::Error> {
     let chain = elude::model::robots::arm7();
     let q = [0.1, -0.2, 0.3, -1.0, 0.5, 0.2, -0.4];
     let mut frames = vec![Frame::default(); chain.dof() + 1];
-    let mut fk_ns = Vec::with_capacity(REPS);
-    for _ in 0..REPS {
+    let mut fk_ns = Vec::with_capacity(reps);
+    for _ in 0..reps {
         let start = Instant::now();
         for _ in 0..FK_CALLS {
             // What Robot.fk does in Rust: check q, forward kinematics into a kept buffer.

@@ -1,20 +1,22 @@
 """What a call through the Python bindings costs on top of the Rust call, measured side by side.
 
-Runs the Rust baseline (``cargo run --release --example binding_baseline``, the same scene and
-inputs), then the same calls through Python:
+Alternates, 7 times, one repetition of the Rust baseline (``examples/binding_baseline.rs``: the same
+scene and inputs, a separate process) with one repetition of the same calls through Python:
 
 * ``Controller.step``: the built-in 7-joint arm, pose task, a sphere whose pose is given every tick
   (``obstacle_poses``), 5000 ticks per repetition; both sides must do the same corrections (checked);
 * ``Robot.fk`` at one configuration (float64 numpy array in, position and rotation arrays out);
 * ``Robot.fk_batch`` of 10 000 configurations against a Python loop over ``Robot.fk``.
 
-Each figure is the median over 7 repetitions of the mean time per call in a repetition.
+Each figure is the median over the 7 repetitions of the mean time per call in a repetition (the
+spread is printed: the machine may be shared).
 
     python python/benches/overhead.py [--json out.json]
 """
 
 import argparse
 import json
+import os
 import pathlib
 import subprocess
 import time
@@ -57,33 +59,28 @@ def inputs(p0, r0):
 
 
 def python_step():
+    """One repetition: (ns per tick, total corrections)."""
     robot = elude.Robot.builtin("arm7")
-    per_call, iterations = [], None
-    for _ in range(REPS):
-        c = elude.Controller(robot, objective=[{"kind": "min_displacement"}], obstacles=[BALL], settings={"solver": SOLVER}, q0=Q0)
-        p0, r0 = c.tip
-        seq = inputs(p0, r0)
-        total = 0
-        step = c.step
-        start = time.perf_counter_ns()
-        for position, rotation, poses in seq:
-            total += step(position, rotation, poses).iterations
-        per_call.append((time.perf_counter_ns() - start) / TICKS)
-        iterations = total
-    return float(np.median(per_call)), per_call, iterations
+    c = elude.Controller(robot, objective=[{"kind": "min_displacement"}], obstacles=[BALL], settings={"solver": SOLVER}, q0=Q0)
+    p0, r0 = c.tip
+    seq = inputs(p0, r0)
+    total = 0
+    step = c.step
+    start = time.perf_counter_ns()
+    for position, rotation, poses in seq:
+        total += step(position, rotation, poses).iterations
+    return (time.perf_counter_ns() - start) / TICKS, total
 
 
 def python_fk():
+    """One repetition: ns per call."""
     robot = elude.Robot.builtin("arm7")
     q = np.array([0.1, -0.2, 0.3, -1.0, 0.5, 0.2, -0.4])
     fk = robot.fk
-    per_call = []
-    for _ in range(REPS):
-        start = time.perf_counter_ns()
-        for _ in range(FK_CALLS):
-            fk(q)
-        per_call.append((time.perf_counter_ns() - start) / FK_CALLS)
-    return float(np.median(per_call)), per_call
+    start = time.perf_counter_ns()
+    for _ in range(FK_CALLS):
+        fk(q)
+    return (time.perf_counter_ns() - start) / FK_CALLS
 
 
 def batch():
@@ -106,23 +103,36 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", type=pathlib.Path, help="also write the figures to this file")
     args = parser.parse_args()
-    out = subprocess.run(
-        ["cargo", "run", "--quiet", "--release", "--example", "binding_baseline"],
-        cwd=REPO, check=True, capture_output=True, text=True,
-    ).stdout
-    rust = json.loads(out.strip().splitlines()[-1])
-    step_ns, step_reps, iterations = python_step()
-    if iterations != rust["step_iterations"]:
-        raise SystemExit(f"not the same work: Python {iterations} corrections, Rust {rust['step_iterations']}")
-    fk_ns, fk_reps = python_fk()
+    subprocess.run(["cargo", "build", "--quiet", "--release", "--example", "binding_baseline"], cwd=REPO, check=True)
+    binary = REPO / "target" / "release" / "examples" / "binding_baseline"
+    rust_step, rust_fk, step_reps, fk_reps = [], [], [], []
+    for _ in range(REPS):
+        out = subprocess.run([str(binary), "--reps", "1"], check=True, capture_output=True, text=True).stdout
+        r = json.loads(out.strip().splitlines()[-1])
+        rust_step.append(r["step_ns"])
+        rust_fk.append(r["fk_ns"])
+        ns, iterations = python_step()
+        if iterations != r["step_iterations"]:
+            raise SystemExit(f"not the same work: Python {iterations} corrections, Rust {r['step_iterations']}")
+        step_reps.append(ns)
+        fk_reps.append(python_fk())
+    rust = {
+        "step_ns": float(np.median(rust_step)),
+        "fk_ns": float(np.median(rust_fk)),
+        "step_ns_reps": [round(v, 1) for v in rust_step],
+        "fk_ns_reps": [round(v, 1) for v in rust_fk],
+    }
+    step_ns, fk_ns = float(np.median(step_reps)), float(np.median(fk_reps))
+    overhead_step = float(np.median(np.array(step_reps) - np.array(rust_step)))
+    overhead_fk = float(np.median(np.array(fk_reps) - np.array(rust_fk)))
     batch_ns, loop_ns = batch()
     figures = {
         "step_rust_ns": rust["step_ns"],
         "step_python_ns": step_ns,
-        "step_overhead_ns": step_ns - rust["step_ns"],
+        "step_overhead_ns": overhead_step,
         "fk_rust_ns": rust["fk_ns"],
         "fk_python_ns": fk_ns,
-        "fk_overhead_ns": fk_ns - rust["fk_ns"],
+        "fk_overhead_ns": overhead_fk,
         "fk_batch_10000_ms": batch_ns / 1e6,
         "fk_loop_10000_ms": loop_ns / 1e6,
         "batch_speedup": loop_ns / batch_ns,
@@ -131,15 +141,22 @@ def main():
         "fk_rust_reps_ns": rust["fk_ns_reps"],
         "fk_python_reps_ns": [round(v, 1) for v in fk_reps],
         "corrections": iterations,
+        "load_average": os.getloadavg()[0],
     }
     print(f"{'call':<34} {'Rust':>10} {'Python':>10} {'overhead':>10}")
-    print(f"{'Controller.step (arm7 + sphere)':<34} {rust['step_ns'] / 1e3:>8.2f}µs {step_ns / 1e3:>8.2f}µs {(step_ns - rust['step_ns']) / 1e3:>8.2f}µs")
-    print(f"{'Robot.fk':<34} {rust['fk_ns'] / 1e3:>8.2f}µs {fk_ns / 1e3:>8.2f}µs {(fk_ns - rust['fk_ns']) / 1e3:>8.2f}µs")
+    print(f"{'Controller.step (arm7 + sphere)':<34} {rust['step_ns'] / 1e3:>8.2f}µs {step_ns / 1e3:>8.2f}µs {overhead_step / 1e3:>8.2f}µs")
+    print(f"{'Robot.fk':<34} {rust['fk_ns'] / 1e3:>8.2f}µs {fk_ns / 1e3:>8.2f}µs {overhead_fk / 1e3:>8.2f}µs")
+    print("per repetition [µs]:")
+    print("  step Rust   " + " ".join(f"{v / 1e3:.2f}" for v in rust_step))
+    print("  step Python " + " ".join(f"{v / 1e3:.2f}" for v in step_reps))
+    print("  fk Rust     " + " ".join(f"{v / 1e3:.3f}" for v in rust_fk))
+    print("  fk Python   " + " ".join(f"{v / 1e3:.3f}" for v in fk_reps))
     print(
         f"fk_batch of {BATCH}: {batch_ns / 1e6:.2f} ms; Python loop over fk: {loop_ns / 1e6:.2f} ms; "
         f"batch {loop_ns / batch_ns:.1f}x faster"
     )
-    print(f"(median of {REPS} repetitions; {TICKS} ticks, {iterations} corrections on both sides)")
+    print(f"(medians of {REPS} alternated repetitions; overhead: median of the per-repetition differences;")
+    print(f" {TICKS} ticks per repetition, {iterations} corrections on both sides; load average {os.getloadavg()[0]:.2f})")
     if args.json:
         args.json.write_text(json.dumps(figures, indent=2))
 

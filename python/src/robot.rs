@@ -15,12 +15,8 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods}
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use rayon::prelude::*;
-
 use crate::convert::{array2, vector};
 
-/// Configurations per task of [`Robot::fk_batch`].
-const BATCH_CHUNK: usize = 256;
 use crate::convert::{LimitArrays, PoseArrays};
 use crate::errors::{IntoPy, guard, value_error};
 
@@ -222,8 +218,9 @@ impl Robot {
 
     /// Forward kinematics of many configurations: ``Q`` of shape ``(m, n)`` gives the tip poses as
     /// homogeneous matrices, shape ``(m, 4, 4)`` (``T[:3, :3]`` the rotation, ``T[:3, 3]`` the
-    /// position [m]). Computed in Rust on all cores (rayon) without the Python interpreter lock; equal
-    /// to ``fk`` of each row to the last bit.
+    /// position [m]). Computed in Rust, without the Python interpreter lock, by the library's batch
+    /// kernel (several configurations at once in vector registers); equal to ``fk`` of each row to
+    /// the last bit.
     fn fk_batch<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         guard(|| {
             let n = self.chain.dof();
@@ -255,14 +252,9 @@ impl Robot {
                 let mut w = out.readwrite();
                 let s = w.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
                 let chain = &self.chain;
-                // Chunks of configurations over rayon's threads, each through the library's batch
-                // kernel (lanes of configurations in vector registers, bit-identical to fk).
-                py.detach(|| {
-                    s.par_chunks_mut(16 * BATCH_CHUNK)
-                        .zip(qs.par_chunks(n * BATCH_CHUNK))
-                        .try_for_each(|(out, qs)| tip_transforms(chain, qs, out))
-                })
-                .py()?;
+                // One thread (the interpreter lock released): lanes of configurations in vector
+                // registers through the library's batch kernel, bit-identical to fk.
+                py.detach(|| tip_transforms(chain, qs, s)).py()?;
             }
             Ok(out)
         })
