@@ -1,6 +1,7 @@
 """Type stubs of elude's compiled module (arrays are float64 numpy arrays unless stated)."""
 
 import os
+import pathlib
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -177,7 +178,7 @@ class Scenario:
     @property
     def variants(self) -> List[str]: ...
     @property
-    def missing_robot(self) -> Optional[str]: ...
+    def missing_robot(self) -> Optional[pathlib.Path]: ...
     def run(self, variant: Optional[str] = None) -> Result: ...
 
 def suite() -> List[Scenario]:
