@@ -78,7 +78,7 @@ fn mul_const(r: &[[Lanes; 3]; 3], b: &Mat3<f64>) -> [[Lanes; 3]; 3] {
 fn advance(p: &mut [Lanes; 3], r: &[[Lanes; 3]; 3], t: &[f64; 3]) {
     for i in 0..3 {
         for l in 0..LANES {
-            p[i][l] = p[i][l] + (r[i][0][l] * t[0] + r[i][1][l] * t[1] + r[i][2][l] * t[2]);
+            p[i][l] += r[i][0][l] * t[0] + r[i][1][l] * t[1] + r[i][2][l] * t[2];
         }
     }
 }
@@ -101,7 +101,7 @@ fn lanes(chain: &Chain, q: &[f64], out: &mut [f64]) {
             for i in 0..3 {
                 for l in 0..LANES {
                     let a = r[i][0][l] * seg.axis[0] + r[i][1][l] * seg.axis[1] + r[i][2][l] * seg.axis[2];
-                    p[i][l] = p[i][l] + qk[l] * a;
+                    p[i][l] += qk[l] * a;
                 }
             }
             continue;
