@@ -65,6 +65,12 @@ fn elude_args(line: &str) -> Option<Vec<String>> {
         ["cargo", "run", "--release", "--", ..] => Some(w[4..].to_vec()),
         ["cargo", "test", ..] => None,
         ["cargo", "install", ..] => None,
+        // The Python package's commands: run by python/run_tests.sh (in .ci/run).
+        ["pip", ..]
+        | ["python", ..]
+        | ["python3", ..]
+        | ["pytest", ..]
+        | ["bash", "python/run_tests.sh", ..] => None,
         _ => panic!("README: `{line}` is not a command this test knows how to run"),
     }
 }
