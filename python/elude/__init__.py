@@ -9,6 +9,8 @@ in metres, angles in radians, times in seconds; poses in the robot's base (root 
   target pose within the joint limits while the whole arm avoids the obstacles.
 * ``PythonTerm``: an objective term written in Python (slower; for prototyping).
 * ``Scenario``, ``Result``, ``suite()``: scenario files run exactly as by ``elude run``.
+* ``ik(robot, position, rotation=None, seed=None, timeout_ms=5.0, tolerance=1e-5)``: one-shot inverse
+  kinematics within the joint limits.
 
 Errors: ``ValueError`` for bad input (with the message of the ``elude`` command-line program),
 ``RuntimeError`` for an internal failure; no Rust panic reaches Python.
@@ -16,22 +18,26 @@ Errors: ``ValueError`` for bad input (with the message of the ``elude`` command-
 
 from ._elude import (
     Controller,
+    IkSolution,
     Output,
     PythonTerm,
     Result,
     Robot,
     Scenario,
     __version__,
+    ik,
     suite,
 )
 
 __all__ = [
     "Controller",
+    "IkSolution",
     "Output",
     "PythonTerm",
     "Result",
     "Robot",
     "Scenario",
     "suite",
+    "ik",
     "__version__",
 ]

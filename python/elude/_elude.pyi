@@ -183,3 +183,33 @@ class Scenario:
 
 def suite() -> List[Scenario]:
     """The built-in scenarios."""
+
+class IkSolution:
+    """What ``ik`` found."""
+
+    @property
+    def q(self) -> Array: ...
+    @property
+    def solved(self) -> bool: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def position_error(self) -> float: ...
+    @property
+    def orientation_error(self) -> float: ...
+    @property
+    def attempts(self) -> int: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def elapsed_ms(self) -> float: ...
+
+def ik(
+    robot: Robot,
+    position: ArrayLike,
+    rotation: Optional[ArrayLike] = None,
+    seed: Optional[ArrayLike] = None,
+    timeout_ms: float = 5.0,
+    tolerance: float = 1e-5,
+) -> IkSolution:
+    """One-shot inverse kinematics within the joint limits."""

@@ -5,6 +5,7 @@
 mod controller;
 mod convert;
 mod errors;
+mod ik;
 mod robot;
 mod scenario;
 mod term;
@@ -15,7 +16,7 @@ use pyo3::prelude::*;
 ///
 /// Robot (URDF chains, FK, Jacobians), Controller (the per-tick controller with joint limits and
 /// obstacle avoidance), PythonTerm (objective terms written in Python), Scenario / Result / suite
-/// (scenario files run as by ``elude run``). Arrays are float64 numpy arrays; lengths in metres,
+/// (scenario files run as by ``elude run``), ik (one-shot inverse kinematics). Arrays are float64 numpy arrays; lengths in metres,
 /// angles in radians, times in seconds.
 #[pymodule]
 fn _elude(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -26,6 +27,8 @@ fn _elude(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::Output>()?;
     m.add_class::<term::PythonTerm>()?;
     m.add_function(wrap_pyfunction!(scenario::suite, m)?)?;
+    m.add_class::<ik::IkSolution>()?;
+    m.add_function(wrap_pyfunction!(ik::ik, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
