@@ -221,10 +221,14 @@ for (const l of labels) {
 }
 
 // ---------------------------------------------------------------- clearance plot
+// The exact clearance to the obstacles (blue) and between the arm's own bodies (purple) over time.
 const plot = document.getElementById('plot');
 const ctx = plot.getContext('2d');
-const series = data.clearance;
-const measured = series.filter((c) => c !== null);
+const curves = [
+  { values: data.clearance, color: '#1f77b4', name: 'obstacles' },
+  { values: data.self_clearance || [], color: '#9467bd', name: 'self' },
+].filter((c) => c.values.some((v) => v !== null));
+const measured = curves.flatMap((c) => c.values.filter((v) => v !== null));
 if (measured.length === 0) plot.style.display = 'none';
 const lo = Math.min(0, ...measured), hi = Math.max(scale, ...measured);
 const P = { l: 46, r: 8, t: 18, b: 22 };
@@ -236,6 +240,13 @@ function drawPlot(i) {
   ctx.font = '11px system-ui, sans-serif';
   ctx.fillStyle = '#222';
   ctx.fillText('exact clearance [m]', P.l, 12);
+  let lx = P.l + ctx.measureText('exact clearance [m]').width + 12;
+  for (const c of curves) {
+    ctx.fillStyle = c.color;
+    ctx.fillText('— ' + c.name, lx, 12);
+    lx += 70;
+  }
+  ctx.fillStyle = '#222';
   ctx.strokeStyle = '#999';
   ctx.strokeRect(P.l, P.t, plot.width - P.l - P.r, plot.height - P.t - P.b);
   for (const v of new Set([lo, 0, hi])) {
@@ -251,24 +262,30 @@ function drawPlot(i) {
     ctx.beginPath(); ctx.moveTo(P.l, py(data.margin)); ctx.lineTo(plot.width - P.r, py(data.margin)); ctx.stroke();
   }
   ctx.setLineDash([]);
-  ctx.strokeStyle = '#1f77b4';
   ctx.lineWidth = 1.5;
-  ctx.beginPath();
-  let pen = false;
-  series.forEach((c, k) => {
-    if (c === null) { pen = false; return; }
-    const x = px(data.times[k]), y = py(c);
-    if (pen) ctx.lineTo(x, y); else ctx.moveTo(x, y);
-    pen = true;
-  });
-  ctx.stroke();
+  for (const c of curves) {
+    ctx.strokeStyle = c.color;
+    ctx.beginPath();
+    let pen = false;
+    c.values.forEach((v, k) => {
+      if (v === null) { pen = false; return; }
+      const x = px(data.times[k]), y = py(v);
+      if (pen) ctx.lineTo(x, y); else ctx.moveTo(x, y);
+      pen = true;
+    });
+    ctx.stroke();
+  }
   ctx.lineWidth = 1;
   ctx.strokeStyle = '#d62728';
   const x = px(data.times[i]);
   ctx.beginPath(); ctx.moveTo(x, P.t); ctx.lineTo(x, plot.height - P.b); ctx.stroke();
-  if (series[i] !== null) {
-    ctx.fillStyle = '#d62728';
-    ctx.fillText(series[i].toFixed(4) + ' m', Math.min(x + 4, plot.width - 70), P.t + 12);
+  let ty = P.t + 12;
+  for (const c of curves) {
+    if (c.values[i] !== null) {
+      ctx.fillStyle = c.color;
+      ctx.fillText(c.values[i].toFixed(4) + ' m', Math.min(x + 4, plot.width - 70), ty);
+      ty += 13;
+    }
   }
 }
 
@@ -301,8 +318,10 @@ function show(i) {
   tip.position.set(p[0], p[1], p[2]);
   slider.value = String(i);
   const c = data.clearance[i];
+  const sc = data.self_clearance ? data.self_clearance[i] : null;
   timeLabel.textContent = 't = ' + data.times[i].toFixed(3) + ' / ' + data.duration.toFixed(3) + ' s' +
-    (c === null ? '' : ', clearance ' + c.toFixed(4) + ' m');
+    (c === null ? '' : ', clearance ' + c.toFixed(4) + ' m') +
+    (sc === null || sc === undefined ? '' : ', self-clearance ' + sc.toFixed(4) + ' m');
   drawPlot(i);
   render();
 }

@@ -29,8 +29,9 @@
 //!   `h = 0`), `poses` (one per time, or one when it does not move) and `constraint_poses` (where
 //!   the constraints see the obstacle, e.g. a sensor's reports; absent when the same);
 //! * `desired` / `traced` — the desired and reached tip positions at `times`;
-//! * `clearance` — the run's exact clearance at `times` (`null` when not measured), `margin` the
-//!   largest clearance the constraints promise (the colour scale: red at contact, green beyond it).
+//! * `clearance`, `self_clearance` — the run's exact clearance to the obstacles and between the arm's
+//!   own bodies at `times` (`null` when not measured), `margin` the largest clearance the obstacle
+//!   constraints promise (the colour scale: red at contact, green at three times it).
 
 use serde::Serialize;
 
@@ -191,8 +192,10 @@ pub struct ViewData {
     pub desired: Vec<[f64; 3]>,
     /// Reached tip positions \[m\] at the drawn times.
     pub traced: Vec<[f64; 3]>,
-    /// The run's exact clearance \[m\] at the drawn times.
+    /// The run's exact clearance \[m\] to the obstacles at the drawn times.
     pub clearance: Vec<Option<f64>>,
+    /// The run's exact self-clearance \[m\] (between the arm's own checked bodies) at the drawn times.
+    pub self_clearance: Vec<Option<f64>>,
     /// The largest clearance the constraints promise \[m\] (0 without constraints).
     pub margin: f64,
     /// The version of three.js the page embeds.
@@ -348,6 +351,7 @@ pub fn view_data(
         desired: ks.iter().map(|&k| point(&traj.xd, k)).collect(),
         traced: ks.iter().map(|&k| point(&traj.x, k)).collect(),
         clearance: ks.iter().map(|&k| traj.samples[k].observation.clearance.map(round)).collect(),
+        self_clearance: ks.iter().map(|&k| traj.samples[k].observation.self_clearance.map(round)).collect(),
         times,
         frames,
         links,
