@@ -161,3 +161,29 @@ fn the_main_job_ends_with_verdicts_and_the_output_folder() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// The README's scenario example (its `toml` block with `dt`) is a valid scenario that runs, and each
+/// of its variants does what the verdict then says: clear with avoidance, colliding without.
+#[test]
+fn the_readme_scenario_example_runs() {
+    let mut blocks = vec![];
+    let mut current: Option<String> = None;
+    for line in README.lines() {
+        match (&mut current, line.trim().strip_prefix("```")) {
+            (None, Some("toml")) => current = Some(String::new()),
+            (Some(_), Some(_)) => blocks.push(current.take().unwrap()),
+            (Some(text), None) => {
+                text.push_str(line);
+                text.push('\n');
+            }
+            _ => {}
+        }
+    }
+    let example = blocks.iter().find(|b| b.contains("\ndt = ")).expect("a full scenario example");
+    let file = elude::ScenarioFile::parse(example, "example", None).unwrap();
+    assert_eq!(file.main_variants(), ["avoid", "no_avoid"]);
+    let run = |v: &str| elude::runs::suite::run(&file.resolve(Some(v)).unwrap()).unwrap().summary;
+    let (avoid, free) = (run("avoid"), run("no_avoid"));
+    assert!(avoid.converged_all && avoid.clearance_min.unwrap() > 0.0, "{avoid:?}");
+    assert!(free.clearance_min.unwrap() < 0.0, "{free:?}");
+}
