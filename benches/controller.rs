@@ -47,7 +47,14 @@ impl Loop {
         for (i, o) in list.into_iter().enumerate() {
             objective.push(1e-4, Box::new(o.for_obstacle(i))).unwrap();
         }
-        let (p0, r0) = common::tip(&chain, &q0);
+        Some(Loop::around(chain, &q0, objective, poses, "box"))
+    }
+
+    /// The loop of `chain` from `q0` along the circle of the arm benchmarks (6-D pose, Newton with
+    /// Jacobian reuse and the quadratic warm start), with the obstacles at `poses` named
+    /// `<prefix><i>`.
+    fn around(chain: elude::Chain, q0: &[f64], objective: Objective, poses: Vec<Pose>, prefix: &str) -> Loop {
+        let (p0, r0) = common::tip(&chain, q0);
         let path = common::arm_path(&p0);
         let samples = path.samples(common::ARM_DT);
         let targets = (1..=samples)
@@ -62,11 +69,11 @@ impl Loop {
         let c = Controller::new(
             problem,
             ControllerSettings::new(settings, LimitSettings::default(), common::ARM_DT),
-            &q0,
+            q0,
         )
         .unwrap()
-        .with_obstacles(poses.iter().enumerate().map(|(i, p)| (format!("box{i}"), *p)));
-        Some(Loop { c, targets, poses, k: 0 })
+        .with_obstacles(poses.iter().enumerate().map(|(i, p)| (format!("{prefix}{i}"), *p)));
+        Loop { c, targets, poses, k: 0 }
     }
 
     /// The Panda loop with the 10 obstacles as closest-point constraints (their even superquadric of
@@ -129,26 +136,7 @@ impl Loop {
             .ok()?;
             objective.push(1e-4, Box::new(term)).unwrap();
         }
-        let (p0, r0) = common::tip(&chain, &q0);
-        let path = common::arm_path(&p0);
-        let samples = path.samples(common::ARM_DT);
-        let targets = (1..=samples)
-            .map(|k| Target { position: path.position(k, common::ARM_DT), rotation: r0 })
-            .collect();
-        let settings = Settings {
-            jacobian: JacobianPolicy::Reuse,
-            warm_start: WarmStart::Quadratic,
-            ..Settings::default()
-        };
-        let problem = Problem { chain, task: Task::Pose, objective };
-        let c = Controller::new(
-            problem,
-            ControllerSettings::new(settings, LimitSettings::default(), common::ARM_DT),
-            &q0,
-        )
-        .ok()?
-        .with_obstacles(poses.iter().enumerate().map(|(i, p)| (format!("ball{i}"), *p)));
-        Some(Loop { c, targets, poses, k: 0 })
+        Some(Loop::around(chain, &q0, objective, poses, "ball"))
     }
 
     fn tick(&mut self) -> elude::control::Tick {

@@ -20,33 +20,7 @@ use elude::kinematics::forward::{Frame, forward};
 use elude::scalar::{IDENTITY, axis_angle, mat_mul};
 
 /// The scene of `python/benches/overhead.py` (its `BALL`, `SOLVER` and `Q0`).
-const SCENE: &str = r#"
-name = "binding_baseline"
-dt = 0.001
-q0 = [0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0]
-[robot]
-builtin = "arm7"
-[task]
-kind = "pose"
-[path]
-kind = "fixed"   # unused: the loop gives the targets
-point = [0.0, 0.0, 0.0]
-duration = 1.0
-[solver]
-jacobian = "reuse"
-warm_start = "quadratic"
-[[objective]]
-kind = "min_displacement"
-[[obstacles]]
-name = "ball"
-shape = { kind = "sphere", r = 0.08 }
-pose = { xyz = [0.25, -0.6, 0.9] }
-[[obstacles.constraints]]
-kind = "euclidean"
-margin = 0.05
-weight = 0.01
-penalty = { kind = "limited_internal", h0 = -0.2 }
-"#;
+const SCENE: &str = include_str!("arm7_sphere.toml");
 
 /// Ticks per repetition; repetitions (`--reps N` overrides).
 const TICKS: usize = 5000;

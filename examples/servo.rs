@@ -20,33 +20,8 @@ use elude::scalar::{IDENTITY, axis_angle, mat_mul};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-const SCENE: &str = r#"
-name = "servo"
-dt = 0.001
-q0 = [0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0]
-[robot]
-builtin = "arm7"
-[task]
-kind = "pose"
-[path]
-kind = "fixed"   # unused: the loop gives the targets
-point = [0.6042412922969826, 0.18220461804698368, 0.4202220328723224]
-duration = 1.0
-[solver]
-jacobian = "reuse"
-warm_start = "quadratic"
-[[objective]]
-kind = "min_displacement"
-[[obstacles]]
-name = "ball"
-shape = { kind = "sphere", r = 0.08 }
-pose = { xyz = [0.25, -0.6, 0.9] }
-[[obstacles.constraints]]
-kind = "euclidean"
-margin = 0.05
-weight = 0.01
-penalty = { kind = "limited_internal", h0 = -0.2 }
-"#;
+/// arm7 beside a sphere (the path is unused: the loop gives the targets).
+const SCENE: &str = include_str!("arm7_sphere.toml");
 
 fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
     use rand::Rng;

@@ -114,49 +114,7 @@ enum Command {
     /// Solve the inverse kinematics of a URDF chain: a configuration within the joint limits whose tip
     /// reaches a pose (or a position), printed as JSON. Exit status: 0 solved, 1 not found within the
     /// budget, 2 bad input.
-    #[command(group(clap::ArgGroup::new("target").required(true).args(["pose", "position"])))]
-    Ik {
-        /// URDF file.
-        file: PathBuf,
-        /// Tip link.
-        #[arg(long)]
-        tip: String,
-        /// Root link (default: the tree's root); the target is in its frame.
-        #[arg(long)]
-        root: Option<String>,
-        /// Target pose: x,y,z \[m\], roll,pitch,yaw \[rad\] (URDF convention R = Rz(yaw)·Ry(pitch)·Rx(roll)).
-        #[arg(
-            long,
-            value_delimiter = ',',
-            allow_hyphen_values = true,
-            value_parser = coordinate,
-            value_name = "X,Y,Z,ROLL,PITCH,YAW"
-        )]
-        pose: Vec<f64>,
-        /// Target position: x,y,z \[m\] (3-D position task), or x,y \[m\] (planar task, the base's x-y plane).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = coordinate, value_name = "X,Y,Z")]
-        position: Vec<f64>,
-        /// Seed configuration, one value per joint [rad or m] (default: the middle of every range).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = joint_value)]
-        seed: Vec<f64>,
-        /// Time budget \[ms\].
-        #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
-        timeout_ms: f64,
-        /// Largest accepted position error \[m\] and orientation error \[rad\].
-        #[arg(long, default_value_t = 1e-5, allow_hyphen_values = true)]
-        tolerance: f64,
-        /// Also stop after this many attempts (the first from the seed, the others from random
-        /// configurations): with a large --timeout-ms, the answer then depends on the inputs alone.
-        #[arg(long)]
-        attempts: Option<usize>,
-        /// Seed of the random restarts.
-        #[arg(long, default_value_t = 0)]
-        rng_seed: u64,
-        /// Package root for `package://` URIs, as for `inspect` (repeatable). The IK reads no mesh, so
-        /// it is accepted for a command line shared with `inspect`; the folders must exist.
-        #[arg(long = "package-path", value_name = "DIR")]
-        package_path: Vec<PathBuf>,
-    },
+    Ik(IkArgs),
     /// Measure the pseudo-distance margins against exact distances (table, accuracy.json, figures).
     Accuracy {
         /// Output folder.
@@ -174,33 +132,7 @@ fn main() {
 
 fn real_main() -> Result<()> {
     let cli = Cli::parse();
-    if let Some(Command::Ik {
-        file,
-        tip,
-        root,
-        pose,
-        position,
-        seed,
-        timeout_ms,
-        tolerance,
-        attempts,
-        rng_seed,
-        package_path,
-    }) = cli.command
-    {
-        let args = IkArgs {
-            file,
-            tip,
-            root,
-            pose,
-            position,
-            seed,
-            timeout_ms,
-            tolerance,
-            attempts,
-            rng_seed,
-            package_path,
-        };
+    if let Some(Command::Ik(args)) = cli.command {
         match run_ik(&args) {
             Ok(solved) => std::process::exit(if solved { 0 } else { 1 }),
             Err(e) => {
@@ -251,22 +183,53 @@ fn real_main() -> Result<()> {
             Ok(())
         }
         Command::Accuracy { out } => run_accuracy(&out),
-        Command::Ik { .. } => unreachable!("handled above"),
+        Command::Ik(_) => unreachable!("handled above"),
     }
 }
 
 /// The arguments of `elude ik`.
+#[derive(clap::Args, Debug)]
+#[command(group(clap::ArgGroup::new("target").required(true).args(["pose", "position"])))]
 struct IkArgs {
+    /// URDF file.
     file: PathBuf,
+    /// Tip link.
+    #[arg(long)]
     tip: String,
+    /// Root link (default: the tree's root); the target is in its frame.
+    #[arg(long)]
     root: Option<String>,
+    /// Target pose: x,y,z \[m\], roll,pitch,yaw \[rad\] (URDF convention R = Rz(yaw)·Ry(pitch)·Rx(roll)).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_parser = coordinate,
+        value_name = "X,Y,Z,ROLL,PITCH,YAW"
+    )]
     pose: Vec<f64>,
+    /// Target position: x,y,z \[m\] (3-D position task), or x,y \[m\] (planar task, the base's x-y plane).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = coordinate, value_name = "X,Y,Z")]
     position: Vec<f64>,
+    /// Seed configuration, one value per joint [rad or m] (default: the middle of every range).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = joint_value)]
     seed: Vec<f64>,
+    /// Time budget \[ms\].
+    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
     timeout_ms: f64,
+    /// Largest accepted position error \[m\] and orientation error \[rad\].
+    #[arg(long, default_value_t = 1e-5, allow_hyphen_values = true)]
     tolerance: f64,
+    /// Also stop after this many attempts (the first from the seed, the others from random
+    /// configurations): with a large --timeout-ms, the answer then depends on the inputs alone.
+    #[arg(long)]
     attempts: Option<usize>,
+    /// Seed of the random restarts.
+    #[arg(long, default_value_t = 0)]
     rng_seed: u64,
+    /// Package root for `package://` URIs, as for `inspect` (repeatable). The IK reads no mesh, so
+    /// it is accepted for a command line shared with `inspect`; the folders must exist.
+    #[arg(long = "package-path", value_name = "DIR")]
     package_path: Vec<PathBuf>,
 }
 

@@ -20,7 +20,7 @@ use crate::kinematics::chainrule::PointRef;
 use crate::kinematics::forward::Frame;
 use crate::model::bodies::{Body, Shape};
 use crate::model::chain::{Chain, Transform};
-use crate::scalar::{Scalar, Vec3, c};
+use crate::scalar::{Scalar, Vec3, c, mat_mul, mat_vec};
 
 /// Which model of the arm's body the avoidance uses: a closed set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -307,6 +307,11 @@ impl ArmGeometry {
         (0..self.capsules.len()).filter(|&i| !self.capsules[i].is_fixed()).collect()
     }
 
+    /// `link_x – link_y` of a pair of bodies.
+    pub fn pair_name(&self, (x, y): (usize, usize)) -> String {
+        format!("{} – {}", self.bodies[x].link, self.bodies[y].link)
+    }
+
     /// Body `i` placed at `frames`.
     pub fn placed(&self, i: usize, frames: &[Frame<f64>]) -> Placed<'_> {
         let body = &self.bodies[i];
@@ -336,13 +341,12 @@ impl ArmGeometry {
 
 /// `frame ∘ origin`: shape → base.
 fn compose(f: &Frame<f64>, o: &Transform) -> Transform {
-    let rot = std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| f.r[i][k] * o.rot[k][j]).sum()));
-    let trans = std::array::from_fn(|i| (0..3).map(|k| f.r[i][k] * o.trans[k]).sum::<f64>() + f.p[i]);
-    Transform { rot, trans }
+    Transform { rot: mat_mul(&f.r, &o.rot), trans: attach(f, &o.trans) }
 }
 
 fn apply(t: &Transform, x: &Vec3<f64>) -> Vec3<f64> {
-    std::array::from_fn(|i| (0..3).map(|k| t.rot[i][k] * x[k]).sum::<f64>() + t.trans[i])
+    let v = mat_vec(&t.rot, x);
+    std::array::from_fn(|i| v[i] + t.trans[i])
 }
 
 /// The links of part `p` joined by `+` (`base` when the base has no link name).

@@ -602,9 +602,23 @@ fn segment_lambda(a: &Vec3<f64>, b: &Vec3<f64>, n0: &Vec3<f64>) -> (f64, bool) {
     }
 }
 
-/// Composes the penalty `p(h)` (value and derivatives at `h` in `p`) with `∇h`, `∇²h` over two
-/// anchored points (`g`, `hh`, 6 coordinates) and adds it through
-/// [`Accumulator::add_anchored`].
+/// Composes the penalty `p(h)` (value and derivatives at `h` in `p`) in place with `∇h`, `∇²h`
+/// over `dim` point coordinates: `∇p = p'∇h`, `∇²p = p''∇h∇hᵀ + p'∇²h` (the Hessian only when
+/// `hessian`).
+fn compose_penalty(p: &Dual2_64, dim: usize, hessian: bool, g: &mut [f64], hh: &mut [f64]) {
+    if hessian {
+        for a in 0..dim {
+            for b in 0..dim {
+                hh[a * dim + b] = p.v2 * g[a] * g[b] + p.v1 * hh[a * dim + b];
+            }
+        }
+    }
+    for v in g[..dim].iter_mut() {
+        *v *= p.v1;
+    }
+}
+
+/// [`compose_penalty`] over anchored points, added through [`Accumulator::add_anchored`].
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn compose_anchored(
     acc: &mut Accumulator<'_>,
@@ -617,16 +631,7 @@ pub(crate) fn compose_anchored(
     weight: f64,
 ) {
     let dim = 3 * points.len();
-    if hessian {
-        for a in 0..dim {
-            for b in 0..dim {
-                hh[a * dim + b] = p.v2 * g[a] * g[b] + p.v1 * hh[a * dim + b];
-            }
-        }
-    }
-    for v in g[..dim].iter_mut() {
-        *v *= p.v1;
-    }
+    compose_penalty(p, dim, hessian, g, hh);
     acc.add_anchored(kin, points, &g[..dim], &hh[..dim * dim], weight);
 }
 
@@ -664,17 +669,18 @@ impl ObstacleConstraint {
                        g: &mut [f64; 6],
                        hh: &mut [f64; 36]| {
             let dim = 3 * points.len();
-            if hessian {
-                for a in 0..dim {
-                    for b in 0..dim {
-                        hh[a * dim + b] = p.v2 * g[a] * g[b] + p.v1 * hh[a * dim + b];
-                    }
-                }
-            }
-            for v in g[..dim].iter_mut() {
-                *v *= p.v1;
-            }
+            compose_penalty(p, dim, hessian, g, hh);
             acc.add_points(kin, points, &g[..dim], &hh[..dim * dim], weight);
+        };
+        // A capsule's two ends: gathered per frame origin for the segment model, else anchored.
+        let add_capsule = |acc: &mut Accumulator<'_>,
+                           cap: &ArmCapsule,
+                           ends: (&Vec3<f64>, &Vec3<f64>),
+                           p: &Dual2_64,
+                           g: &mut [f64; 6],
+                           hh: &mut [f64; 36]| match cap.anchor {
+            Anchor::Segment(k) => compose(acc, &[(k, 0.0), (k + 1, 0.0)], p, g, hh),
+            _ => compose_anchored(acc, kin, &cap.point_refs(ends.0, ends.1), p, g, hh, hessian, weight),
         };
         let penalty_at = |h: f64| -> Option<Dual2_64> {
             let p = pen.apply(Dual2_64::new(h, 1.0, 0.0));
@@ -725,19 +731,7 @@ impl ObstacleConstraint {
                     let interior = lambda > 0.0 && lambda < 1.0;
                     segment_envelope(lambda, interior, &gq, &hq, &w, hessian, &mut g, &mut hh);
                     negate_scaled(self.s_scale, hessian, &mut g, &mut hh);
-                    match cap.anchor {
-                        Anchor::Segment(k) => compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh),
-                        _ => compose_anchored(
-                            acc,
-                            kin,
-                            &cap.point_refs(&a, &b),
-                            &p,
-                            &mut g,
-                            &mut hh,
-                            hessian,
-                            weight,
-                        ),
-                    }
+                    add_capsule(acc, cap, (&a, &b), &p, &mut g, &mut hh);
                 }
             }
             ConstraintKind::Euclidean(links) => {
@@ -759,19 +753,7 @@ impl ObstacleConstraint {
                     let gphi = dv.map(|v| 2.0 * v);
                     segment_envelope(lambda, interior, &gphi, &TWO_I, &w, hessian, &mut g, &mut hh);
                     negate_scaled(1.0, hessian, &mut g, &mut hh);
-                    match cap.anchor {
-                        Anchor::Segment(k) => compose(acc, &[(k, 0.0), (k + 1, 0.0)], &p, &mut g, &mut hh),
-                        _ => compose_anchored(
-                            acc,
-                            kin,
-                            &cap.point_refs(&a, &b),
-                            &p,
-                            &mut g,
-                            &mut hh,
-                            hessian,
-                            weight,
-                        ),
-                    }
+                    add_capsule(acc, cap, (&a, &b), &p, &mut g, &mut hh);
                 }
             }
         }

@@ -451,10 +451,9 @@ impl SelfClearanceMonitor {
         best
     }
 
-    /// `link_x – link_y` of a body pair.
-    pub fn pair_name(&self, (x, y): (usize, usize)) -> String {
-        let b = self.geometry.bodies();
-        format!("{} – {}", b[x].link, b[y].link)
+    /// `link_x – link_y` of a body pair ([`ArmGeometry::pair_name`]).
+    pub fn pair_name(&self, pair: (usize, usize)) -> String {
+        self.geometry.pair_name(pair)
     }
 }
 

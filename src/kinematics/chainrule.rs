@@ -429,7 +429,6 @@ impl Accumulator<'_> {
         h: &[f64],
         weight: f64,
     ) {
-        let n = kin.n;
         let np = points.len().min(MAX_POINTS);
         let dim = 3 * np;
         debug_assert!(g.len() >= dim);
@@ -494,33 +493,7 @@ impl Accumulator<'_> {
                 a[3 * p + dim * j..3 * p + dim * j + 3].copy_from_slice(&d);
             }
         }
-        for j in 0..lim {
-            let col = &a[dim * j..dim * (j + 1)];
-            let s: f64 = col.iter().zip(g).map(|(x, y)| x * y).sum();
-            self.grad[j] += weight * s;
-        }
-        let mut hc = [0.0; 3 * MAX_POINTS];
-        for j in 0..lim {
-            let col = &a[dim * j..dim * (j + 1)];
-            // h · A_j
-            for r in 0..dim {
-                let row = &h[r * dim..(r + 1) * dim];
-                hc[r] = row.iter().zip(col).map(|(x, y)| x * y).sum();
-            }
-            for i in 0..=j {
-                let coli = &a[dim * i..dim * (i + 1)];
-                let mut s: f64 = coli.iter().zip(&hc[..dim]).map(|(x, y)| x * y).sum();
-                if kin.revolute[i] {
-                    let w = kin.axes[i];
-                    for p in 0..np {
-                        let gp = [g[3 * p], g[3 * p + 1], g[3 * p + 2]];
-                        let c = cross(&gp, &w);
-                        s += c[0] * col[3 * p] + c[1] * col[3 * p + 1] + c[2] * col[3 * p + 2];
-                    }
-                }
-                self.hess[i + n * j] += weight * s;
-            }
-        }
+        self.add_jacobian_product(kin, np, lim, g, h, weight);
     }
 
     /// The chain rule through anchored points ([`PointRef`]), added directly (not gathered):
@@ -536,7 +509,6 @@ impl Accumulator<'_> {
         h: &[f64],
         weight: f64,
     ) {
-        let n = kin.n;
         let np = points.len().min(MAX_POINTS);
         let dim = 3 * np;
         let lim = points[..np].iter().map(|p| kin.point_ref_support(p)).max().unwrap_or(0);
@@ -551,6 +523,23 @@ impl Accumulator<'_> {
                 a[3 * p + dim * j..3 * p + dim * j + 3].copy_from_slice(&d);
             }
         }
+        self.add_jacobian_product(kin, np, lim, g, h, weight);
+    }
+
+    /// With `J_X` (`3·np × lim`, column-major) in `scratch`: adds `weight · J_Xᵀ g` and, when the
+    /// Hessian is wanted, `weight · (J_Xᵀ h J_X + Σ_x (g_x × w_i) · J_x,j)` (`i ≤ j`, revolute `i`).
+    fn add_jacobian_product(
+        &mut self,
+        kin: &FrameDerivatives,
+        np: usize,
+        lim: usize,
+        g: &[f64],
+        h: &[f64],
+        weight: f64,
+    ) {
+        let n = kin.n;
+        let dim = 3 * np;
+        let a = &self.scratch[..dim * lim];
         for j in 0..lim {
             let col = &a[dim * j..dim * (j + 1)];
             let s: f64 = col.iter().zip(g).map(|(x, y)| x * y).sum();
@@ -562,6 +551,7 @@ impl Accumulator<'_> {
         let mut hc = [0.0; 3 * MAX_POINTS];
         for j in 0..lim {
             let col = &a[dim * j..dim * (j + 1)];
+            // h · A_j
             for r in 0..dim {
                 let row = &h[r * dim..(r + 1) * dim];
                 hc[r] = row.iter().zip(col).map(|(x, y)| x * y).sum();

@@ -74,7 +74,6 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     if let Some(m) = built.scene.monitor(&built.problem.chain)? {
         monitors.push(Box::new(m));
     }
-    let names = built.self_monitor.clone();
     if let Some(m) = built.self_monitor {
         monitors.push(Box::new(m));
     }
@@ -82,24 +81,20 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     let mut tracker =
         Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?
             .with_limits(&built.limits)?;
-    match monitors.len() {
-        0 => {}
-        1 => tracker = tracker.with_monitor(monitors.pop().expect("one monitor")),
-        _ => tracker = tracker.with_monitor(Box::new(crate::avoidance::monitor::Monitors(monitors))),
+    if !monitors.is_empty() {
+        tracker = tracker.with_monitor(Box::new(crate::avoidance::monitor::Monitors(monitors)));
     }
     let chain = tracker.problem().chain.clone();
     let task = tracker.problem().task;
     let trajectory = tracker.run();
     let variant = scenario.variant.clone().unwrap_or_else(|| "base".into());
     let mut summary = Summary::new(&scenario.name, &variant, &trajectory, q0_source);
-    if let Some(m) = &names {
-        summary.self_clearance_pair = trajectory
-            .samples
-            .iter()
-            .filter_map(|s| Some((s.observation.self_clearance?, s.observation.self_pair?)))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, pair)| m.pair_name(pair));
-    }
+    summary.self_clearance_pair = trajectory
+        .samples
+        .iter()
+        .filter_map(|s| Some((s.observation.self_clearance?, s.observation.self_pair?)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, pair)| built.scene.geometry().pair_name(pair));
     let figures = crate::runs::figures::draw(scenario, &chain, task, &built.scene, &built.path, &trajectory)?;
     let view = crate::runs::view::view_html(&scenario.label(), &chain, task, &built.scene, &trajectory)?;
     Ok(RunOutput { summary, trajectory, figures, view })

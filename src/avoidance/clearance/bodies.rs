@@ -22,7 +22,7 @@ use parry3d_f64::shape::{Cuboid, Cylinder, Segment, SupportMap};
 use crate::avoidance::arm::Placed;
 use crate::model::bodies::Shape;
 use crate::model::chain::Transform;
-use crate::scalar::{Mat3, Vec3};
+use crate::scalar::{Mat3, Vec3, add_scaled, cross, dot, mat_t_vec, mat_vec, sub};
 
 /// A body shape (box, cylinder, hull; spheres and capsules too) placed by `rot`, `trans` in some
 /// common frame, as a parry support map.
@@ -35,13 +35,10 @@ pub(crate) struct BodySupport<'a> {
 
 impl SupportMap for BodySupport<'_> {
     fn local_support_point(&self, dir: Vector) -> Vector {
-        let d = [dir.x, dir.y, dir.z];
-        // Direction in the shape frame: Rᵀ d.
-        let r = &self.rot;
-        let l: Vec3<f64> = std::array::from_fn(|j| r[0][j] * d[0] + r[1][j] * d[1] + r[2][j] * d[2]);
-        let s = shape_support(self.shape, &l);
-        let p: Vec3<f64> =
-            std::array::from_fn(|i| r[i][0] * s[0] + r[i][1] * s[1] + r[i][2] * s[2] + self.trans[i]);
+        // Direction in the shape frame: Rᵀ d; the support point back in the common frame: R s + t.
+        let s = shape_support(self.shape, &mat_t_vec(&self.rot, &[dir.x, dir.y, dir.z]));
+        let rs = mat_vec(&self.rot, &s);
+        let p: Vec3<f64> = std::array::from_fn(|i| rs[i] + self.trans[i]);
         Vector::new(p[0], p[1], p[2])
     }
 }
@@ -231,24 +228,7 @@ pub fn ball_placed_signed_distance(c: &Vec3<f64>, r: f64, body: &Placed<'_>) -> 
 
 /// `Rᵀ (x − t)`.
 fn inverse_apply(t: &Transform, x: &Vec3<f64>) -> Vec3<f64> {
-    let d = sub(x, &t.trans);
-    std::array::from_fn(|j| t.rot[0][j] * d[0] + t.rot[1][j] * d[1] + t.rot[2][j] * d[2])
-}
-
-fn sub(a: &Vec3<f64>, b: &Vec3<f64>) -> Vec3<f64> {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn add_scaled(a: &Vec3<f64>, s: f64, b: &Vec3<f64>) -> Vec3<f64> {
-    [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
-}
-
-fn dot(a: &Vec3<f64>, b: &Vec3<f64>) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: &Vec3<f64>, b: &Vec3<f64>) -> Vec3<f64> {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    mat_t_vec(&t.rot, &sub(x, &t.trans))
 }
 
 fn norm(a: &Vec3<f64>) -> f64 {
