@@ -250,17 +250,7 @@ fn controller(c: &mut Criterion) {
             continue;
         };
         let id = format!("{}/10", arm.name());
-        let mut g = c.benchmark_group("controller");
-        g.bench_function(&id, |b| {
-            b.iter_custom(|iters| {
-                let start = Instant::now();
-                for _ in 0..iters {
-                    black_box(lp.tick());
-                }
-                start.elapsed()
-            })
-        });
-        g.finish();
+        bench_ticks(c, &id, &mut lp);
         tails(&format!("controller/{id}"), &mut lp, 100_000);
         intrinsic(&format!("controller/{id}"), || Loop::new(arm, 10).unwrap(), 100_000, 5);
     }
@@ -274,19 +264,24 @@ fn controller(c: &mut Criterion) {
             return;
         };
         let id = format!("panda_body/10/{name}");
-        let mut g = c.benchmark_group("controller");
-        g.bench_function(&id, |b| {
-            b.iter_custom(|iters| {
-                let start = Instant::now();
-                for _ in 0..iters {
-                    black_box(lp.tick());
-                }
-                start.elapsed()
-            })
-        });
-        g.finish();
+        bench_ticks(c, &id, &mut lp);
         tails(&format!("controller/{id}"), &mut lp, 20_000);
     }
+}
+
+/// Criterion's figure of one tick of `lp`, as `controller/<id>`.
+fn bench_ticks(c: &mut Criterion, id: &str, lp: &mut Loop) {
+    let mut g = c.benchmark_group("controller");
+    g.bench_function(id, |b| {
+        b.iter_custom(|iters| {
+            let start = Instant::now();
+            for _ in 0..iters {
+                black_box(lp.tick());
+            }
+            start.elapsed()
+        })
+    });
+    g.finish();
 }
 
 /// The controller's own tail: the loop is deterministic (same inputs, same work at every tick), so

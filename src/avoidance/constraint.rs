@@ -463,10 +463,7 @@ impl Term for ObstacleConstraint {
     fn check(&self, ctx: &TermContext<'_, f64>) -> ConstraintCheck {
         let mut out = ConstraintCheck { h_max: None, violated: 0 };
         let p = self.penalty;
-        self.for_each_h(ctx, |_, h| {
-            out.h_max = Some(out.h_max.map_or(h, |m: f64| m.max(h)));
-            out.violated += usize::from(p.violated(h));
-        });
+        self.for_each_h(ctx, |_, h| out.add(h, p.violated(h)));
         out
     }
 

@@ -213,8 +213,7 @@ impl Term for SelfCollision {
         let mut out = ConstraintCheck { h_max: None, violated: 0 };
         for &(i, j, dp2) in &self.pairs {
             let h = self.h(ctx.frames, i, j, dp2);
-            out.h_max = Some(out.h_max.map_or(h, |m: f64| m.max(h)));
-            out.violated += usize::from(self.penalty.violated(h));
+            out.add(h, self.penalty.violated(h));
         }
         out
     }

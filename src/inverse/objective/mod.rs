@@ -80,6 +80,15 @@ pub struct ConstraintCheck {
     pub violated: usize,
 }
 
+impl ConstraintCheck {
+    /// Counts one constraint value `h`, `violated` as its penalty judges it.
+    #[inline]
+    pub fn add(&mut self, h: f64, violated: bool) {
+        self.h_max = Some(self.h_max.map_or(h, |m| m.max(h)));
+        self.violated += usize::from(violated);
+    }
+}
+
 /// A user-writable objective term, generic over the scalar.
 pub trait Term: Send + Sync + std::fmt::Debug {
     /// A short name for reports.
