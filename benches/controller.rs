@@ -149,6 +149,42 @@ impl Loop {
     }
 }
 
+/// What a tick did, for [`split`]: 0 no correction, 1 chord steps only, 2 `J_e` rebuilt, 3 limited.
+fn kind(t: &elude::control::Tick) -> usize {
+    if t.limited.any() {
+        3
+    } else if t.report.jacobians > 0 {
+        2
+    } else if t.report.iterations > 0 {
+        1
+    } else {
+        0
+    }
+}
+
+/// The percentiles of `times` [µs] by the kind of tick (`ELUDE_TAIL_SPLIT=1`).
+fn split(times: &[f64], kinds: &[usize]) {
+    let of = |kind: usize| -> Vec<f64> {
+        times.iter().zip(kinds).filter(|(_, k)| **k == kind).map(|(t, _)| *t).collect()
+    };
+    for (name, mut v) in
+        [("plain", of(0)), ("chord steps", of(1)), ("J_e rebuilt", of(2)), ("limited", of(3))]
+    {
+        v.sort_by(f64::total_cmp);
+        if !v.is_empty() {
+            let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+            eprintln!(
+                "  {name}: {} ticks, p50 {:.2} p99 {:.2} p99.9 {:.2} max {:.2}",
+                v.len(),
+                q(0.5),
+                q(0.99),
+                q(0.999),
+                v[v.len() - 1]
+            );
+        }
+    }
+}
+
 fn tails(id: &str, lp: &mut Loop, ticks: usize) {
     let mut times = Vec::with_capacity(ticks);
     let mut kinds = Vec::with_capacity(ticks);
@@ -158,13 +194,7 @@ fn tails(id: &str, lp: &mut Loop, ticks: usize) {
         let start = Instant::now();
         let t = black_box(lp.tick());
         times.push(start.elapsed().as_secs_f64() * 1e6);
-        kinds.push(if t.limited.any() {
-            2
-        } else if t.report.iterations > 0 {
-            1
-        } else {
-            0
-        });
+        kinds.push(kind(&t));
         converged += (t.status == Status::Converged) as usize;
         limited += t.limited.any() as usize;
         position += t.limited.position as usize;
@@ -174,25 +204,7 @@ fn tails(id: &str, lp: &mut Loop, ticks: usize) {
         worst = worst.max(t.error.position);
     }
     if std::env::var("ELUDE_TAIL_SPLIT").is_ok() {
-        let mut plain: Vec<f64> =
-            times.iter().zip(&kinds).filter(|(_, k)| **k == 0).map(|(t, _)| *t).collect();
-        let mut corr: Vec<f64> =
-            times.iter().zip(&kinds).filter(|(_, k)| **k == 1).map(|(t, _)| *t).collect();
-        let mut lim: Vec<f64> = times.iter().zip(&kinds).filter(|(_, k)| **k == 2).map(|(t, _)| *t).collect();
-        for (name, v) in [("plain", &mut plain), ("corrected", &mut corr), ("limited", &mut lim)] {
-            v.sort_by(f64::total_cmp);
-            if !v.is_empty() {
-                let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
-                eprintln!(
-                    "  {name}: {} ticks, p50 {:.2} p99 {:.2} p99.9 {:.2} max {:.2}",
-                    v.len(),
-                    q(0.5),
-                    q(0.99),
-                    q(0.999),
-                    v[v.len() - 1]
-                );
-            }
-        }
+        split(&times, &kinds);
     }
     times.sort_by(f64::total_cmp);
     let q = |p: f64| times[((times.len() - 1) as f64 * p).round() as usize];
@@ -290,13 +302,18 @@ fn bench_ticks(c: &mut Criterion, id: &str, lp: &mut Loop) {
 /// percentiles of those per-tick minima.
 fn intrinsic(id: &str, make: impl Fn() -> Loop, ticks: usize, runs: usize) {
     let mut best = vec![f64::INFINITY; ticks];
+    let mut kinds = vec![0; ticks];
     for _ in 0..runs {
         let mut lp = make();
-        for b in best.iter_mut() {
+        for (b, k) in best.iter_mut().zip(kinds.iter_mut()) {
             let start = Instant::now();
-            black_box(lp.tick());
+            let t = black_box(lp.tick());
             *b = b.min(start.elapsed().as_secs_f64() * 1e6);
+            *k = kind(&t);
         }
+    }
+    if std::env::var("ELUDE_TAIL_SPLIT").is_ok() {
+        split(&best, &kinds);
     }
     best.sort_by(f64::total_cmp);
     let q = |p: f64| best[((best.len() - 1) as f64 * p).round() as usize];

@@ -93,6 +93,10 @@ fn planar_4r_every_builtin_scenario() {
     let mut rng = common::rng(61);
     for (name, _) in elude::runs::suite::BUILTIN {
         let file = elude::runs::suite::builtin(name).unwrap();
+        if let Some(missing) = file.missing_robot() {
+            eprintln!("skipping {name}: {} not found", missing.display());
+            continue;
+        }
         let scenario = file.resolve(Some("avoid")).or_else(|_| file.resolve(None)).unwrap();
         let mut built = scenario.build().unwrap();
         let n = built.q0.len();

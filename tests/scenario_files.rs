@@ -68,6 +68,10 @@ fn inconsistent_values_are_errors() {
 fn every_builtin_scenario_and_variant_resolves_and_builds() {
     for f in suite::builtins().unwrap() {
         assert!(!f.variant_names().is_empty(), "{}", f.name);
+        if let Some(missing) = f.missing_robot() {
+            eprintln!("skipping the build of {}: {} not found", f.name, missing.display());
+            continue;
+        }
         for v in f.variant_names() {
             f.resolve(Some(v)).unwrap().build().unwrap();
         }

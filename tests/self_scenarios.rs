@@ -48,6 +48,34 @@ fn panda_meshes_moving_sphere_and_self_collision() {
     assert!(no_avoid.clearance_min.unwrap() < 0.0, "{no_avoid:?}");
 }
 
+/// The view colours each link by its self-clearance too: at every drawn time the smallest of the
+/// links' self-clearances is the run's self-clearance, and in the run without self-collision
+/// avoidance some link is drawn in contact.
+#[test]
+fn arm7_self_sweep_view_reads_each_links_self_clearance() {
+    let file = suite::builtin("arm7_self_sweep").unwrap();
+    for (variant, hits) in [("avoid", false), ("no_self", true)] {
+        let out = suite::run(&file.resolve(Some(variant)).unwrap()).unwrap();
+        let html = out.view;
+        let start = html.find(r#"id="elude-data">"#).unwrap() + r#"id="elude-data">"#.len();
+        let end = start + html[start..].find("</script>").unwrap();
+        let data: serde_json::Value = serde_json::from_str(&html[start..end]).unwrap();
+        assert!(data["self_margin"].as_f64().unwrap() > 0.0, "{variant}");
+        let run = data["self_clearance"].as_array().unwrap();
+        let links = data["links"].as_array().unwrap();
+        let mut touching = false;
+        for (i, c) in run.iter().enumerate() {
+            let per_link: Vec<f64> = links.iter().filter_map(|l| l["self_clearance"][i].as_f64()).collect();
+            let least = per_link.iter().copied().fold(f64::INFINITY, f64::min);
+            assert!((least - c.as_f64().unwrap()).abs() <= 2e-6, "{variant} at {i}: {least} vs {c}");
+            // Both links of the nearest pair show it.
+            assert!(per_link.iter().filter(|d| (**d - least).abs() <= 2e-6).count() >= 2, "{variant} at {i}");
+            touching |= least < 0.0;
+        }
+        assert_eq!(touching, hits, "{variant}");
+    }
+}
+
 fn build_err(toml: &str) -> String {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
     let built =

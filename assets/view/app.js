@@ -31,12 +31,16 @@ function meshGeometry(vertices, faces) {
   return g;
 }
 // Clearance colour: magenta below contact, red at contact, through yellow, to green at three times
-// the largest clearance the constraints promise (0.2 m without constraints).
+// the margin: the largest clearance the obstacle constraints promise (0.2 m without constraints)
+// and the self-collision margin (0.05 m without). A link shows whichever clearance, to the obstacles
+// or to the arm's other bodies, is nearer contact on its own scale.
 const scale = data.margin > 0 ? 3 * data.margin : 0.2;
-function clearanceColor(c) {
-  if (c === null || c === undefined) return new THREE.Color(0x6c8ebf);
-  if (c < 0) return new THREE.Color(0xb0006a);
-  const s = Math.min(c / scale, 1);
+const selfScale = data.self_margin > 0 ? 3 * data.self_margin : 0.05;
+function clearanceColor(c, sc) {
+  const known = (v) => v !== null && v !== undefined;
+  if (!known(c) && !known(sc)) return new THREE.Color(0x6c8ebf);
+  if ((known(c) && c < 0) || (known(sc) && sc < 0)) return new THREE.Color(0xb0006a);
+  const s = Math.min(known(c) ? c / scale : 1, known(sc) ? sc / selfScale : 1, 1);
   return new THREE.Color().setHSL((s * 120) / 360, 0.75, 0.45);
 }
 
@@ -209,10 +213,14 @@ function legendRow(css, label) {
 }
 legendRow('background:#111;height:2px', 'desired path');
 legendRow('background:#d62728;height:2px', 'traced tip path');
-const hasClearance = data.links.some((l) => l.clearance.some((c) => c !== null));
-if (hasClearance) {
+const measured = (key) => data.links.some((l) => (l[key] || []).some((c) => c !== null));
+const hasClearance = measured('clearance'), hasSelf = measured('self_clearance');
+if (hasClearance || hasSelf) {
+  const ranges = [];
+  if (hasClearance) ranges.push('obstacles 0 … ' + scale.toFixed(3) + ' m');
+  if (hasSelf) ranges.push('self 0 … ' + selfScale.toFixed(3) + ' m');
   legendRow('background:linear-gradient(90deg,#b0006a 0 12%,hsl(0,75%,45%) 12%,hsl(60,75%,45%),hsl(120,75%,45%))',
-    'links by clearance: < 0, 0 … ' + scale.toFixed(3) + ' m');
+    'links by clearance (< 0; ' + ranges.join(', ') + ')');
 }
 const labels = new Set();
 for (const o of data.obstacles) for (const s of o.surfaces) labels.add((s.role === 'constraint' ? 'c|' : 's|') + s.label);
@@ -309,7 +317,7 @@ function indexAt(t) {
 function show(i) {
   index = i;
   for (const l of links) {
-    l.material.color.copy(clearanceColor(l.link.clearance[i]));
+    l.material.color.copy(clearanceColor(l.link.clearance[i], (l.link.self_clearance || [])[i]));
     for (const p of l.parts) p(i);
   }
   for (const o of obstacles) o(i);

@@ -74,6 +74,8 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput> {
     if let Some(m) = built.scene.monitor(&built.problem.chain)? {
         monitors.push(Box::new(m));
     }
+    // The view measures the same self-collision pairs as the monitor.
+    let self_pairs: Vec<(usize, usize)> = built.self_monitor.as_ref().map_or(vec![], |m| m.pairs().to_vec());
     if let Some(m) = built.self_monitor {
         monitors.push(Box::new(m));
     }
@@ -96,6 +98,12 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput> {
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, pair)| built.scene.geometry().pair_name(pair));
     let figures = crate::runs::figures::draw(scenario, &chain, task, &built.scene, &built.path, &trajectory)?;
-    let view = crate::runs::view::view_html(&scenario.label(), &chain, task, &built.scene, &trajectory)?;
+    let self_pairs = scenario
+        .spec
+        .self_collision
+        .as_ref()
+        .map(|spec| crate::runs::view::SelfPairs { pairs: &self_pairs, margin: spec.margin });
+    let view =
+        crate::runs::view::view_html(&scenario.label(), &chain, task, &built.scene, &trajectory, self_pairs)?;
     Ok(RunOutput { summary, trajectory, figures, view })
 }

@@ -29,12 +29,14 @@ pub fn verdict(runs: &[Summary]) -> String {
     match reference.clearance_min {
         Some(c) if c >= 0.0 => parts.push(format!("collision-free, minimum clearance {}", metres(c))),
         Some(c) => parts.push(format!("the arm collides ({} at worst)", signed(c))),
+        // A run that only checks the arm against itself starts with its self-clearance.
+        None if reference.self_clearance_min.is_some() => {}
         None => parts.push(format!("no obstacle; {}", tracking(reference))),
     }
     if let Some(c) = reference.self_clearance_min {
         parts.push(self_clearance(c, reference.self_clearance_pair.as_deref()));
     }
-    if reference.clearance_min.is_some() {
+    if reference.clearance_min.is_some() || reference.self_clearance_min.is_some() {
         parts.push(tracking(reference));
     }
     if let Some(free) = runs.iter().find(|s| s.variant == "no_avoid" && !std::ptr::eq(*s, reference)) {
@@ -245,7 +247,13 @@ mod tests {
         free.self_clearance_min = Some(-0.026);
         free.self_clearance_pair = Some("base – tool".into());
         let v = verdict(&[avoid, free]);
-        assert!(v.contains("no self-collision, minimum self-clearance 0.083 m, base – tool"), "{v}");
+        assert!(
+            v.starts_with(
+                "no self-collision, minimum self-clearance 0.083 m, base – tool; largest tip error"
+            ),
+            "{v}"
+        );
+        assert!(!v.contains("no obstacle"), "{v}");
         assert!(v.contains("no_self: the arm hits itself (−0.026 m, base – tool)"), "{v}");
     }
 

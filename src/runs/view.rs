@@ -3,9 +3,10 @@
 //! vendored unmodified under `assets/three/`) and the page's own script are inline; the run is a JSON
 //! document ([`ViewData`]) inside the page.
 //!
-//! The page shows the arm's bodies ([`ViewLink`]: today the capsules of the segment model, or the
-//! URDF collision bodies when the scene uses them; [`view_links`]), each link coloured by its exact
-//! clearance to the obstacles, the obstacles as their true shapes and the boundaries `h = 0` of
+//! The page shows the arm's bodies ([`ViewLink`]: the capsules of the segment model, or the URDF
+//! collision bodies when the scene uses them; [`view_links`]), each link coloured by its exact
+//! clearance to the obstacles and, when self-collision is checked, to the arm's other bodies
+//! (whichever is nearer contact on its scale), the obstacles as their true shapes and the boundaries `h = 0` of
 //! their constraints (superquadric meshes, translucent), the desired path and the traced tip path,
 //! animated over the run's time (play/pause, a time slider, the speed), and a small clearance plot
 //! with a cursor. Planar runs are seen from above. `view.html#t=1.5` opens paused at `t = 1.5 s`,
@@ -23,7 +24,9 @@
 //! * `times` — the drawn sample times (at most [`MAX_FRAMES`], evenly strided, always the last);
 //! * `frames[i][f]` — the pose of chain frame `f` at `times[i]`;
 //! * `links[l]` — `name`, `bodies` (each fixed in a chain frame, see [`ViewBody`]) and
-//!   `clearance[i]` (the link's smallest exact clearance at `times[i]`, `null` when not measured);
+//!   `clearance[i]` (the link's smallest exact clearance to the obstacles at `times[i]`, `null` when
+//!   not measured), `self_clearance[i]` (its smallest exact distance to the bodies it is checked
+//!   against, `null` without self-collision pairs);
 //! * `obstacles[o]` — `name`, `surfaces` (meshes in the obstacle frame: `role` `true` for the true
 //!   shape, `shape` for the superquadric when no true shape is known, `constraint` for a boundary
 //!   `h = 0`), `poses` (one per time, or one when it does not move) and `constraint_poses` (where
@@ -31,11 +34,13 @@
 //! * `desired` / `traced` — the desired and reached tip positions at `times`;
 //! * `clearance`, `self_clearance` — the run's exact clearance to the obstacles and between the arm's
 //!   own bodies at `times` (`null` when not measured), `margin` the largest clearance the obstacle
-//!   constraints promise (the colour scale: red at contact, green at three times it).
+//!   constraints promise and `self_margin` the self-collision margin (the colour scales: red at
+//!   contact, green at three times the margin; 0.2 m and 0.05 m when there is none).
 
 use serde::Serialize;
 
 use crate::avoidance::arm::{Anchor, ArmGeometry, BodyKind};
+use crate::avoidance::clearance::bodies::placed_signed_distance;
 use crate::avoidance::clearance::{ExactShape, PLANAR_HALF_HEIGHT, Placement, TrueShape};
 use crate::avoidance::obstacle::motion::Pose;
 use crate::avoidance::obstacle::superquadric::Superquadric;
@@ -139,8 +144,11 @@ pub struct ViewLink {
     /// clearance colours it); empty when the link is drawn only.
     #[serde(skip)]
     pub geometry_bodies: Vec<usize>,
-    /// Smallest exact clearance \[m\] at each drawn time (filled by [`view_data`]).
+    /// Smallest exact clearance \[m\] to the obstacles at each drawn time (filled by [`view_data`]).
     pub clearance: Vec<Option<f64>>,
+    /// Smallest exact distance \[m\] to the arm's bodies this link is checked against (self-collision
+    /// pairs) at each drawn time (filled by [`view_data`]; `None` when no pair involves the link).
+    pub self_clearance: Vec<Option<f64>>,
 }
 
 /// One obstacle surface: a mesh in the obstacle frame.
@@ -198,6 +206,8 @@ pub struct ViewData {
     pub self_clearance: Vec<Option<f64>>,
     /// The largest clearance the constraints promise \[m\] (0 without constraints).
     pub margin: f64,
+    /// The self-collision margin \[m\] (0 without self-collision).
+    pub self_margin: f64,
     /// The version of three.js the page embeds.
     pub three: &'static str,
 }
@@ -238,6 +248,7 @@ pub fn view_links(geometry: &ArmGeometry) -> Vec<ViewLink> {
                 bodies: vec![drawn],
                 geometry_bodies: vec![i],
                 clearance: vec![],
+                self_clearance: vec![],
             }),
         }
     }
@@ -275,9 +286,20 @@ fn drawn_samples(k_end: usize) -> Vec<usize> {
     ks
 }
 
+/// The self-collision pairs a view measures: body pairs of the scene's [`ArmGeometry`] (e.g.
+/// [`crate::avoidance::self_collision::SelfClearanceMonitor::pairs`]) and the self-collision margin
+/// \[m\] (its colour scale).
+#[derive(Debug, Clone, Copy)]
+pub struct SelfPairs<'a> {
+    /// Checked body pairs (indices into the geometry's bodies).
+    pub pairs: &'a [(usize, usize)],
+    /// Security margin d_s \[m\].
+    pub margin: f64,
+}
+
 /// The view's document for a run: `links` are the bodies to draw (usually [`view_links`] of the
 /// scene's geometry); their clearances are measured here, exactly, against the obstacles' true
-/// shapes at their true poses.
+/// shapes at their true poses and, with `self_pairs`, between the pairs' bodies.
 pub fn view_data(
     title: &str,
     chain: &Chain,
@@ -285,6 +307,7 @@ pub fn view_data(
     scene: &Scene,
     traj: &Trajectory,
     mut links: Vec<ViewLink>,
+    self_pairs: Option<SelfPairs<'_>>,
 ) -> Result<ViewData> {
     let n = chain.dof();
     if traj.n != n || traj.samples.is_empty() {
@@ -304,7 +327,19 @@ pub fn view_data(
     let geometry = scene.geometry();
     for l in &mut links {
         l.clearance = Vec::with_capacity(ks.len());
+        l.self_clearance = Vec::with_capacity(ks.len());
     }
+    // The link drawing each geometry body, for the self-collision pairs.
+    let mut link_of = vec![None; geometry.bodies().len()];
+    for (li, l) in links.iter().enumerate() {
+        for &b in &l.geometry_bodies {
+            if let Some(slot) = link_of.get_mut(b) {
+                *slot = Some(li);
+            }
+        }
+    }
+    let pairs = self_pairs.map_or(&[][..], |s| s.pairs);
+    let mut nearest: Vec<Option<f64>> = vec![None; links.len()];
     for (&k, &t) in ks.iter().zip(&times) {
         forward(chain, traj.q(k), &mut buf);
         frames.push(buf.iter().map(frame12).collect());
@@ -330,6 +365,19 @@ pub fn view_data(
                 }
             }
             l.clearance.push(best.map(round));
+        }
+        nearest.fill(None);
+        for &(x, y) in pairs {
+            if x >= link_of.len() || y >= link_of.len() {
+                continue;
+            }
+            let d = placed_signed_distance(&geometry.placed(x, &buf), &geometry.placed(y, &buf));
+            for li in [link_of[x], link_of[y]].into_iter().flatten() {
+                nearest[li] = Some(nearest[li].map_or(d, |m: f64| m.min(d)));
+            }
+        }
+        for (l, d) in links.iter_mut().zip(&nearest) {
+            l.self_clearance.push(d.map(round));
         }
     }
     let obstacles =
@@ -357,6 +405,7 @@ pub fn view_data(
         links,
         obstacles,
         margin,
+        self_margin: self_pairs.map_or(0.0, |s| s.margin),
         three: THREE_VERSION,
     })
 }
@@ -631,8 +680,15 @@ pub fn html(data: &ViewData) -> Result<String> {
 }
 
 /// `view.html` of a run: [`view_data`] with the scene's own bodies ([`view_links`]), then [`html`].
-pub fn view_html(title: &str, chain: &Chain, task: Task, scene: &Scene, traj: &Trajectory) -> Result<String> {
-    let data = view_data(title, chain, task, scene, traj, view_links(scene.geometry()))?;
+pub fn view_html(
+    title: &str,
+    chain: &Chain,
+    task: Task,
+    scene: &Scene,
+    traj: &Trajectory,
+    self_pairs: Option<SelfPairs<'_>>,
+) -> Result<String> {
+    let data = view_data(title, chain, task, scene, traj, view_links(scene.geometry()), self_pairs)?;
     html(&data)
 }
 
