@@ -84,6 +84,37 @@ impl Default for SelfCollisionSpec {
     }
 }
 
+/// What a [`SelfCollisionSpec`] builds for a controller on one arm geometry
+/// ([`SelfCollisionSpec::build`]).
+#[derive(Debug, Clone)]
+pub struct SelfCollisionParts {
+    /// The exact self-clearance monitor over the checked body pairs (built also when `avoid` is off:
+    /// the self-clearance is then only measured).
+    pub monitor: SelfClearanceMonitor,
+    /// The weighted constraint term `(α, term)`, when the spec avoids.
+    pub term: Option<(f64, SelfCollision)>,
+}
+
+impl SelfCollisionSpec {
+    /// The monitor and (with `avoid`) the weighted constraints between the pairs of `geometry` that
+    /// neither adjacency, `srdf`'s `disable_collisions` nor the spec's `disabled` list exclude.
+    ///
+    /// Errors: a non-finite weight, a margin or penalty out of range ([`SelfCollision::new`]; checked
+    /// only with `avoid`). The SRDF's link names are not checked here ([`Srdf::check_links`]).
+    pub fn build(&self, geometry: Arc<ArmGeometry>, srdf: Option<&Srdf>) -> Result<SelfCollisionParts> {
+        if !self.weight.is_finite() {
+            return Err(Error::parameter("self_collision.weight", self.weight, "expected a finite weight"));
+        }
+        let filter = PairFilter::new(srdf, &self.disabled);
+        let term = if self.avoid {
+            Some((self.weight, SelfCollision::new(&geometry, &filter, self.margin, self.penalty)?))
+        } else {
+            None
+        };
+        Ok(SelfCollisionParts { monitor: SelfClearanceMonitor::new(geometry, &filter), term })
+    }
+}
+
 /// Which pairs are checked: the exclusions of the [module documentation](self).
 #[derive(Debug, Clone, Default)]
 pub struct PairFilter {

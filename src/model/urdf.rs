@@ -66,6 +66,18 @@ pub fn load_file(
     load_str(&text, &file_label(path), root, tip, locked)
 }
 
+/// The names of all the links of URDF text, the whole tree (not only a chain's path), in document
+/// order: what an SRDF's names are checked against ([`crate::model::srdf::Srdf::check_links`]).
+/// Errors as [`load_str`] for a document that is not a valid tree.
+pub fn link_names(text: &str, source: &str) -> Result<Vec<String>> {
+    Ok(Tree::parse(text, source)?.robot.links.iter().map(|l| l.name.clone()).collect())
+}
+
+/// The link names of a URDF file (see [`link_names`]); messages name the file.
+pub fn link_names_file(path: &Path) -> Result<Vec<String>> {
+    link_names(&read(path)?, &file_label(path))
+}
+
 /// Describes the chain that [`load_str`] would build with no locked joints (collision bodies not
 /// read: [`ChainReport::bodies`] is `None`).
 pub fn inspect_str(text: &str, source: &str, root: Option<&str>, tip: Option<&str>) -> Result<ChainReport> {

@@ -709,12 +709,7 @@ impl Scenario {
     /// The URDF's link names (every link, on the chain or not), for checking an SRDF.
     fn urdf_links(&self) -> Result<Vec<String>> {
         let Some((text, label, _)) = self.urdf_text()? else { return Ok(vec![]) };
-        let robot = urdf_rs::read_from_string(&text).map_err(|e| Error::Urdf {
-            file: label,
-            element: "document".into(),
-            message: format!("not a readable URDF <robot> document: {e}"),
-        })?;
-        Ok(robot.links.iter().map(|l| l.name.clone()).collect())
+        crate::model::urdf::link_names(&text, &label)
     }
 
     /// The start of a scenario without `q0`: the IK of the path's first pose (see the module docs).
@@ -801,7 +796,6 @@ impl Scenario {
 
     /// Builds the problem, settings, path and scene.
     pub fn build(&self) -> Result<Built> {
-        use crate::avoidance::self_collision::{PairFilter, SelfClearanceMonitor, SelfCollision};
         let s = &self.spec;
         let chain = self.chain()?;
         let n = chain.dof();
@@ -921,27 +915,23 @@ impl Scenario {
             None => crate::avoidance::scene::Scene::build(&obstacles, &chain, s.robot.link_radius, s.avoid),
         }
         .map_err(|e| self.err(e.to_string()))?;
-        let mut self_filter = None;
-        let mut self_monitor = None;
-        if let Some(sc) = &s.self_collision {
-            let srdf = match &s.robot.srdf {
-                Some(file) => {
-                    let srdf = crate::model::srdf::load_srdf(self.resolve_path(file))?;
-                    let links = self.urdf_links()?;
-                    srdf.check_links(&links.iter().map(String::as_str).collect::<Vec<_>>())?;
-                    Some(srdf)
-                }
-                None => None,
-            };
-            if !sc.weight.is_finite() {
-                return Err(
-                    self.err(format!("self_collision.weight = {}: expected a finite weight", sc.weight))
-                );
+        let (self_monitor, self_term) = match &s.self_collision {
+            Some(sc) => {
+                let srdf = match &s.robot.srdf {
+                    Some(file) => {
+                        let srdf = crate::model::srdf::load_srdf(self.resolve_path(file))?;
+                        let links = self.urdf_links()?;
+                        srdf.check_links(&links.iter().map(String::as_str).collect::<Vec<_>>())?;
+                        Some(srdf)
+                    }
+                    None => None,
+                };
+                let parts =
+                    sc.build(scene.geometry().clone(), srdf.as_ref()).map_err(|e| self.err(e.to_string()))?;
+                (Some(parts.monitor), parts.term)
             }
-            let filter = PairFilter::new(srdf.as_ref(), &sc.disabled);
-            self_monitor = Some(SelfClearanceMonitor::new(scene.geometry().clone(), &filter));
-            self_filter = Some(filter);
-        }
+            None => (None, None),
+        };
         let (q0, q0_source) = match &s.q0 {
             Some(q0) => (q0.clone(), StartSource::Given),
             None => (self.solve_start(&chain, &path, &scene, self_monitor.as_ref())?, StartSource::Ik),
@@ -959,12 +949,8 @@ impl Scenario {
         for term in scene.constraint_terms() {
             objective.push(term.0, term.1)?;
         }
-        if let (Some(sc), Some(filter)) = (&s.self_collision, &self_filter) {
-            if sc.avoid {
-                let term = SelfCollision::new(scene.geometry(), filter, sc.margin, sc.penalty)
-                    .map_err(|e| self.err(e.to_string()))?;
-                objective.push(sc.weight, Box::new(term))?;
-            }
+        if let Some((weight, term)) = self_term {
+            objective.push(weight, Box::new(term))?;
         }
         let settings = s.solver.settings();
         settings.validate().map_err(|e| self.err(format!("solver: {e}")))?;
