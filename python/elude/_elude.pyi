@@ -24,7 +24,10 @@ class Robot:
         tip: str,
         root: Optional[str] = None,
         package_path: Optional[Union[PathLike, Sequence[PathLike]]] = None,
-    ) -> "Robot": ...
+        srdf: Optional[PathLike] = None,
+    ) -> "Robot":
+        """``srdf``: its ``disable_collisions`` pairs are skipped by self-collision avoidance (link
+        names checked against the URDF; ``ValueError`` otherwise)."""
     @staticmethod
     def builtin(name: str) -> "Robot":
         """``"planar_4r"``, ``"planar_<n>r"`` or ``"arm7"``."""
@@ -43,12 +46,15 @@ class Robot:
         """(lower, upper, velocity), each of shape (dof,) [rad, rad/s]."""
     @property
     def bodies(self) -> List[Dict[str, Any]]: ...
+    @property
+    def srdf_pairs(self) -> List[Tuple[str, str, str]]:
+        """The SRDF's disabled pairs: (link1, link2, reason)."""
     def fk(self, q: ArrayLike) -> Tuple[Array, Array]:
         """(position (3,), rotation (3, 3)) of the tip in the base frame."""
     def jacobian(self, q: ArrayLike) -> Array:
         """Geometric Jacobian (6, dof): rows vx, vy, vz, wx, wy, wz."""
     def fk_batch(self, q: ArrayLike) -> Array:
-        """Tip poses (m, 4, 4) of configurations Q (m, dof)."""
+        """Tip poses (m, 4, 4) of configurations Q (m, dof), equal to ``fk`` to the last bit."""
 
 class PythonTerm:
     """An objective term written in Python (finite differences when derivatives are not given)."""
@@ -84,9 +90,16 @@ class Output:
     @property
     def clearance(self) -> Optional[float]: ...
     @property
+    def self_clearance(self) -> Optional[float]:
+        """Exact smallest distance [m] between the arm's checked body pairs (``settings["self_collision"]``)."""
+    @property
+    def self_pair(self) -> Optional[str]:
+        """The pair at ``self_clearance``: ``"link_a – link_b"``."""
+    @property
     def limited(self) -> List[str]: ...
     @property
-    def faults(self) -> List[str]: ...
+    def faults(self) -> List[str]:
+        """``target_refused``, ``obstacle_stale``, ``collision``, ``self_collision``."""
     @property
     def iterations(self) -> int: ...
     @property
@@ -139,6 +152,9 @@ class Controller:
     def task(self) -> str: ...
     @property
     def obstacle_names(self) -> List[str]: ...
+    @property
+    def self_pairs(self) -> List[str]:
+        """The checked link pairs, ``"link_a – link_b"`` (empty without ``settings["self_collision"]``)."""
     @property
     def limits(self) -> Tuple[Array, Array, Array]: ...
     @property

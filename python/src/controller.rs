@@ -5,12 +5,17 @@
 //! [m], rotations as 3×3 matrices whose columns are the frame's axes; joint values [rad or m]. The
 //! objective terms and obstacles are dicts with the keys of a scenario file's `[[objective]]` and
 //! `[[obstacles]]` tables (read by the same serde structures), the settings the keys `dt`,
-//! `sensor_timeout`, `link_radius`, `avoid`, `solver` (the `[solver]` table) and `limits` (the
-//! `[limits]` table).
+//! `sensor_timeout`, `link_radius`, `geometry`, `avoid`, `solver` (the `[solver]` table), `limits`
+//! (the `[limits]` table) and `self_collision` (the `[self_collision]` table). Self-clearances are
+//! signed distances [m] between the arm's own bodies (negative: penetration).
+
+use std::sync::Arc;
 
 use elude::avoidance::arm::{ArmGeometry, Geometry};
+use elude::avoidance::monitor::{Monitor, Monitors};
 use elude::avoidance::obstacle::motion::Pose;
 use elude::avoidance::scene::{ObstacleSpec, Scene};
+use elude::avoidance::self_collision::SelfCollisionSpec;
 use elude::control::{ControllerSettings, LimitSettings, Twist};
 use elude::inverse::extended::Problem;
 use elude::inverse::objective::Objective;
@@ -54,6 +59,9 @@ struct ControllerSpec {
     /// The scenario file's `[limits]` table.
     #[serde(default)]
     limits: LimitSettings,
+    /// The scenario file's `[self_collision]` table: self-collision avoidance (or, with `avoid =
+    /// false`, only the self-clearance measured). Absent: no self-collision check.
+    self_collision: Option<SelfCollisionSpec>,
 }
 
 fn millisecond() -> f64 {
@@ -84,7 +92,13 @@ fn yes() -> bool {
 ///   by capsules; the default when ``robot.bodies`` is not empty) or ``"segments"`` (capsules between
 ///   joint origins), ``link_radius`` [m] (segments: for links without a collision radius in the
 ///   URDF), ``avoid`` (True),
-///   ``solver`` (a scenario file's ``[solver]`` table) and ``limits`` (its ``[limits]`` table).
+///   ``solver`` (a scenario file's ``[solver]`` table), ``limits`` (its ``[limits]`` table) and
+///   ``self_collision`` (its ``[self_collision]`` table: ``avoid`` (True; False: the
+///   self-clearance is only measured), ``weight`` (1), ``penalty``
+///   (``{"kind": "limited_internal", "h0": -0.01}``), ``margin`` [m] (0.01) and ``disabled`` (link
+///   pairs never checked)). With it, the arm's non-adjacent bodies are kept apart, except the
+///   pairs the robot's SRDF (``Robot.from_urdf(..., srdf=...)``) or ``disabled`` exclude; each
+///   ``Output`` then reports ``self_clearance`` and ``self_pair``.
 /// * ``q0``: the start configuration, shape ``(n,)`` (default: zeros).
 ///
 /// Raises ``ValueError`` for an unknown key or kind (the message lists the valid ones), a wrong
@@ -98,6 +112,10 @@ pub struct Controller {
     rotation: [[f64; 3]; 3],
     obstacle_names: Vec<String>,
     slots: Vec<ErrorSlot>,
+    /// The arm's body model (names the self-clearance's pair).
+    geometry: Arc<ArmGeometry>,
+    /// The link pairs whose self-clearance is measured, as `link_a – link_b`, each once.
+    self_pairs: Vec<String>,
 }
 
 /// What one tick did.
@@ -106,9 +124,12 @@ pub struct Controller {
 /// ``status``: ``converged``, ``lagging`` (a limit kept the tip behind the target), ``unreachable``,
 /// ``obstructed`` (inside an obstacle's margin), ``iteration_limit``, …; ``error``: tip position error
 /// [m]; ``orientation_error`` [rad]; ``clearance``: exact distance of the arm's link capsules to the
-/// obstacles [m] (``None`` without obstacles); ``limited``: the limits that acted (``position``,
-/// ``velocity``, ``acceleration``, ``scaled``, ``obstacle``); ``faults``: input faults
-/// (``target_refused``, ``obstacle_stale``, ``collision``); ``iterations``, ``k``, ``t`` [s].
+/// obstacles [m] (``None`` without obstacles); ``self_clearance``: exact smallest distance between
+/// the arm's checked body pairs [m] (``None`` without ``settings["self_collision"]``) and
+/// ``self_pair``, that pair as ``"link_a – link_b"``; ``limited``: the limits that acted
+/// (``position``, ``velocity``, ``acceleration``, ``scaled``, ``obstacle``); ``faults``: input faults
+/// and contacts (``target_refused``, ``obstacle_stale``, ``collision``, ``self_collision``);
+/// ``iterations``, ``k``, ``t`` [s].
 #[pyclass(module = "elude", frozen)]
 pub struct Output {
     q: Vec<f64>,
@@ -125,6 +146,12 @@ pub struct Output {
     /// Exact clearance [m], ``None`` when not measured.
     #[pyo3(get)]
     clearance: Option<f64>,
+    /// Exact self-clearance [m] (negative: the arm penetrates itself), ``None`` when not measured.
+    #[pyo3(get)]
+    self_clearance: Option<f64>,
+    /// The body pair at the self-clearance, ``"link_a – link_b"`` (``None`` when not measured).
+    #[pyo3(get)]
+    self_pair: Option<String>,
     limited: elude::control::Limited,
     faults: elude::control::Faults,
     /// Corrections of the extended model's solve.
@@ -170,11 +197,12 @@ impl Output {
 
     fn __repr__(&self) -> String {
         format!(
-            "Output(k={}, status='{}', error={:.3e}, clearance={:?}, limited={:?})",
+            "Output(k={}, status='{}', error={:.3e}, clearance={:?}, self_clearance={:?}, limited={:?})",
             self.k,
             self.status,
             self.error,
             self.clearance,
+            self.self_clearance,
             self.limited()
         )
     }
@@ -327,6 +355,28 @@ impl Controller {
             for (w, term) in scene.constraint_terms() {
                 objective_terms.push(w, term).py()?;
             }
+            let geometry = scene.geometry().clone();
+            // The scene's clearance monitor and the self-clearance one, observed together.
+            let mut monitors: Vec<Box<dyn Monitor>> = vec![];
+            if let Some(m) = scene.monitor(&chain).py()? {
+                monitors.push(Box::new(m));
+            }
+            let mut self_pairs = vec![];
+            if let Some(sc) = &spec.self_collision {
+                let parts = sc
+                    .build(geometry.clone(), robot.srdf.as_ref())
+                    .map_err(|e| to_py(e.within("settings")))?;
+                for &pair in parts.monitor.pairs() {
+                    let name = geometry.pair_name(pair);
+                    if !self_pairs.contains(&name) {
+                        self_pairs.push(name);
+                    }
+                }
+                monitors.push(Box::new(parts.monitor));
+                if let Some((w, term)) = parts.term {
+                    objective_terms.push(w, Box::new(term)).py()?;
+                }
+            }
             let solver = spec.solver.settings();
             solver.validate().map_err(|e| to_py(e.within("settings.solver")))?;
             let problem = Problem { chain: chain.clone(), task, objective: objective_terms };
@@ -334,13 +384,22 @@ impl Controller {
             let mut cs = ControllerSettings::new(solver, spec.limits, spec.dt);
             cs.sensor_timeout = spec.sensor_timeout;
             let controller = elude::Controller::new(problem, cs, &q0).py()?.with_scene(&scene);
-            let controller = match scene.monitor(&chain).py()? {
-                Some(m) => controller.with_monitor(Box::new(m)).0,
-                None => controller,
+            let controller = if monitors.is_empty() {
+                controller
+            } else {
+                controller.with_monitor(Box::new(Monitors(monitors))).0
             };
             let rotation = controller.frames()[n].r;
             let obstacle_names = scene.obstacles().iter().map(|o| o.name.clone()).collect();
-            Ok(Controller { inner: std::sync::Mutex::new(controller), task, rotation, obstacle_names, slots })
+            Ok(Controller {
+                inner: std::sync::Mutex::new(controller),
+                task,
+                rotation,
+                obstacle_names,
+                slots,
+                geometry,
+                self_pairs,
+            })
         })
     }
 
@@ -409,6 +468,8 @@ impl Controller {
                 error: tick.error.position,
                 orientation_error: tick.error.orientation,
                 clearance: tick.observation.clearance,
+                self_clearance: tick.observation.self_clearance,
+                self_pair: tick.observation.self_pair.map(|p| self.geometry.pair_name(p)),
                 limited: tick.limited,
                 faults: tick.faults,
                 iterations: tick.report.iterations,
@@ -513,6 +574,15 @@ impl Controller {
     #[getter]
     fn obstacle_names(&self) -> Vec<String> {
         self.obstacle_names.clone()
+    }
+
+    /// The link pairs whose self-clearance is checked (``settings["self_collision"]``), each
+    /// ``"link_a – link_b"`` once (whatever the number of bodies of the links): the bodies of
+    /// non-adjacent parts, without the pairs of the robot's SRDF and of ``disabled``. Empty without
+    /// self-collision settings.
+    #[getter]
+    fn self_pairs(&self) -> Vec<String> {
+        self.self_pairs.clone()
     }
 
     /// The joint limits in force: ``(lower, upper, velocity)`` arrays of shape (n,).

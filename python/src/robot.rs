@@ -11,6 +11,7 @@ use elude::control::{Bounds, LimitSettings};
 use elude::kinematics::batch::tip_transforms;
 use elude::kinematics::forward::{Frame, forward, jacobian};
 use elude::model::bodies::{Body, load_bodies, load_bodies_file};
+use elude::model::srdf::{Srdf, load_srdf};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -33,6 +34,9 @@ pub struct Robot {
     /// The URDF collision bodies per rigid part (`[0]` the base, `[k + 1]` moved by joint `k`), when
     /// they could be loaded: the arm's body model for avoidance by default.
     pub(crate) parts: Option<Vec<Vec<Body>>>,
+    /// The SRDF given to `from_urdf` (its link names checked against the URDF): its
+    /// `disable_collisions` pairs are skipped by self-collision avoidance.
+    pub(crate) srdf: Option<Srdf>,
     frames: std::sync::Mutex<Vec<Frame<f64>>>,
 }
 
@@ -40,7 +44,7 @@ impl Robot {
     pub(crate) fn new(chain: Chain) -> elude::Result<Self> {
         let bounds = Bounds::new(&chain, &LimitSettings::default())?;
         let frames = vec![Frame::default(); chain.dof() + 1];
-        Ok(Robot { chain, bounds, parts: None, frames: std::sync::Mutex::new(frames) })
+        Ok(Robot { chain, bounds, parts: None, srdf: None, frames: std::sync::Mutex::new(frames) })
     }
 
     /// The tip frame at `q` (length checked).
@@ -63,15 +67,20 @@ impl Robot {
     /// raises ``ValueError``. Without it, the collision bodies are loaded when they need no package
     /// root (primitives, relative mesh paths), and otherwise left out (``bodies`` is empty).
     ///
-    /// Raises ``ValueError`` for a missing or malformed file or an unknown link (the message names
-    /// the element and the valid choices).
+    /// ``srdf``: an SRDF file (MoveIt's companion of the URDF) whose ``disable_collisions`` pairs
+    /// self-collision avoidance skips (``Controller(settings={"self_collision": {...}})``); its link
+    /// names are checked against every link of the URDF.
+    ///
+    /// Raises ``ValueError`` for a missing or malformed file, an unknown link, or an SRDF naming a
+    /// link the URDF lacks (the message names the element and the valid choices).
     #[staticmethod]
-    #[pyo3(signature = (path, tip, root=None, package_path=None))]
+    #[pyo3(signature = (path, tip, root=None, package_path=None, srdf=None))]
     fn from_urdf(
         path: PathBuf,
         tip: &str,
         root: Option<&str>,
         package_path: Option<&Bound<'_, PyAny>>,
+        srdf: Option<PathBuf>,
     ) -> PyResult<Self> {
         let roots: Vec<PathBuf> = match package_path {
             None => vec![],
@@ -92,6 +101,12 @@ impl Robot {
                 Some(load_bodies_file(&path, &robot.chain, &roots).py()?)
             }
             .filter(|parts| parts.iter().any(|p| !p.is_empty()));
+            if let Some(file) = srdf {
+                let srdf = load_srdf(&file).py()?;
+                let links = elude::model::urdf::link_names_file(&path).py()?;
+                srdf.check_links(&links.iter().map(String::as_str).collect::<Vec<_>>()).py()?;
+                robot.srdf = Some(srdf);
+            }
             Ok(robot)
         })
     }
@@ -111,6 +126,13 @@ impl Robot {
             }
             Ok(robot)
         })
+    }
+
+    /// The ``disable_collisions`` pairs of the SRDF given to ``from_urdf``: ``(link1, link2,
+    /// reason)`` tuples in document order (empty without an SRDF).
+    #[getter]
+    fn srdf_pairs(&self) -> Vec<(String, String, String)> {
+        self.srdf.as_ref().map(|s| s.pairs.clone()).unwrap_or_default()
     }
 
     /// The robot's name (URDF ``<robot name>``).
