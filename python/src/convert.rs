@@ -23,13 +23,15 @@ pub struct Floats {
     pub shape: Vec<usize>,
 }
 
-/// The values of a float64 array, copied (contiguous arrays in one copy, without numpy's borrow
-/// tracking: the inputs of a tick are a few numbers).
+/// The values of a float64 array in C order, copied (C-contiguous arrays in one copy, without
+/// numpy's borrow tracking: the inputs of a tick are a few numbers; any other layout, Fortran order
+/// included, element by element in C order).
 fn copy(a: &Bound<'_, PyArrayDyn<f64>>) -> Floats {
     let shape = a.shape().to_vec();
+    // `to_vec` also copies a Fortran-ordered array (a transposed matrix) as it lies in memory.
     let data = match a.to_vec() {
-        Ok(v) => v,
-        Err(_) => a.readonly().as_array().iter().copied().collect(),
+        Ok(v) if a.is_c_contiguous() => v,
+        _ => a.readonly().as_array().iter().copied().collect(),
     };
     Floats { data, shape }
 }
