@@ -1,7 +1,9 @@
 //! The Rust side of the Python bindings' overhead measurement (`python/benches/overhead.py` runs
 //! this and the same calls through Python, side by side): the cost of [`Controller::step`] on the
 //! built-in 7-joint arm with a sphere whose pose is set every tick, and of the tip's forward
-//! kinematics, measured exactly as the Python script measures them.
+//! kinematics, measured exactly as the Python script measures them, and of the batch kernel behind
+//! `Robot.fk_batch` (10 000 configurations drawn uniformly within the limits), on one thread and
+//! spread over rayon's threads.
 //!
 //! Prints one JSON object: per-call times in nanoseconds (the median over repetitions of the mean
 //! over a repetition's calls) and, for the controller, the total corrections (so that the Python
@@ -16,8 +18,11 @@ use std::time::Instant;
 use elude::avoidance::obstacle::motion::Pose;
 use elude::control::{Controller, ControllerSettings, LimitSettings};
 use elude::inverse::task::Target;
+use elude::kinematics::batch::{tip_transforms, tip_transforms_parallel};
 use elude::kinematics::forward::{Frame, forward};
 use elude::scalar::{IDENTITY, axis_angle, mat_mul};
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{RngCore, SeedableRng};
 
 /// The scene of `python/benches/overhead.py` (its `BALL`, `SOLVER` and `Q0`).
 const SCENE: &str = include_str!("arm7_sphere.toml");
@@ -27,6 +32,8 @@ const TICKS: usize = 5000;
 const REPS: usize = 7;
 /// Forward-kinematics calls per repetition.
 const FK_CALLS: usize = 200_000;
+/// Configurations per batch.
+const BATCH: usize = 10_000;
 
 /// The target and the sphere at tick `k` (the same formulas as the Python script).
 fn inputs(k: usize, p0: [f64; 3], r0: [[f64; 3]; 3]) -> (Target, [f64; 3]) {
@@ -87,12 +94,35 @@ fn main() -> Result<(), elude::Error> {
         }
         fk_ns.push(start.elapsed().as_secs_f64() * 1e9 / FK_CALLS as f64);
     }
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let ranges = chain.ranges();
+    let qs: Vec<f64> = (0..BATCH)
+        .flat_map(|_| ranges.clone())
+        .map(|(lo, hi)| lo + (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * (hi - lo))
+        .collect();
+    let mut out = vec![0.0; 16 * BATCH];
+    let (mut batch_ns, mut parallel_ns) = (Vec::with_capacity(reps), Vec::with_capacity(reps));
+    for _ in 0..reps {
+        let start = Instant::now();
+        tip_transforms(&chain, std::hint::black_box(&qs), &mut out)?;
+        batch_ns.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
+        let start = Instant::now();
+        tip_transforms_parallel(&chain, std::hint::black_box(&qs), &mut out)?;
+        parallel_ns.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
+        std::hint::black_box(&out);
+    }
+    let round = |v: &[f64]| v.iter().map(|v| (v * 10.0).round() / 10.0).collect::<Vec<_>>();
     println!(
-        "{{\"step_ns\": {:.1}, \"step_ns_reps\": {:?}, \"step_iterations\": {iterations}, \"ticks\": {TICKS}, \"fk_ns\": {:.1}, \"fk_ns_reps\": {:?}}}",
+        "{{\"step_ns\": {:.1}, \"step_ns_reps\": {:?}, \"step_iterations\": {iterations}, \"ticks\": {TICKS}, \"fk_ns\": {:.1}, \"fk_ns_reps\": {:?}, \"batch_ns\": {:.1}, \"batch_ns_reps\": {:?}, \"batch_parallel_ns\": {:.1}, \"batch_parallel_ns_reps\": {:?}, \"threads\": {}}}",
         median(step_ns.clone()),
-        step_ns.iter().map(|v| (v * 10.0).round() / 10.0).collect::<Vec<_>>(),
+        round(&step_ns),
         median(fk_ns.clone()),
-        fk_ns.iter().map(|v| (v * 10.0).round() / 10.0).collect::<Vec<_>>(),
+        round(&fk_ns),
+        median(batch_ns.clone()),
+        round(&batch_ns),
+        median(parallel_ns.clone()),
+        round(&parallel_ns),
+        rayon::current_num_threads(),
     );
     Ok(())
 }

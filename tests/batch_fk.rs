@@ -1,11 +1,13 @@
 //! The batch forward kinematics equals the single one bit for bit, on every built-in robot and on
 //! the shared real-world URDFs (skipped when absent), for batch sizes with and without a remainder
-//! of the lane count; and it refuses malformed input.
+//! of the lane count, on one thread and spread over threads; and it refuses malformed input.
 
 mod common;
 
 use elude::Chain;
-use elude::kinematics::batch::{LANES, tip_transforms};
+use elude::kinematics::batch::{
+    LANES, PARALLEL_CHUNK, PARALLEL_MIN, tip_transforms, tip_transforms_parallel,
+};
 use elude::kinematics::forward::tip_pose;
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/robots");
@@ -14,7 +16,17 @@ fn check(chain: &Chain, seed: u64) {
     let n = chain.dof();
     let mut rng = common::rng(seed);
     let ranges = chain.ranges();
-    for m in [1, LANES - 1, LANES, LANES + 1, 3 * LANES + 2, 1000] {
+    let sizes = [
+        1,
+        LANES - 1,
+        LANES,
+        LANES + 1,
+        3 * LANES + 2,
+        1000,
+        PARALLEL_MIN,
+        PARALLEL_MIN + PARALLEL_CHUNK / 2 + 3,
+    ];
+    for m in sizes {
         let mut qs = Vec::with_capacity(m * n);
         for _ in 0..m {
             for (lo, hi) in &ranges {
@@ -24,6 +36,14 @@ fn check(chain: &Chain, seed: u64) {
         }
         let mut out = vec![f64::NAN; 16 * m];
         tip_transforms(chain, &qs, &mut out).unwrap();
+        // Spread over threads (from PARALLEL_MIN rows on): the same bits.
+        let mut parallel = vec![f64::NAN; 16 * m];
+        tip_transforms_parallel(chain, &qs, &mut parallel).unwrap();
+        assert!(
+            out.iter().zip(&parallel).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{}: {m} rows",
+            chain.name()
+        );
         for (row, t) in qs.chunks_exact(n).zip(out.chunks_exact(16)) {
             let f = tip_pose(chain, row).unwrap();
             for i in 0..3 {
@@ -100,4 +120,14 @@ fn malformed_input_is_refused() {
     qs[9] = f64::NAN;
     let e = tip_transforms(&chain, &qs, &mut out).unwrap_err();
     assert!(e.to_string().contains("q[9] = NaN"), "{e}");
+    // Spread over threads: the first non-finite value is named, whichever thread met it.
+    let m = PARALLEL_MIN + 5;
+    let mut qs = vec![0.1; 7 * m];
+    qs[7 * (m - 2) + 3] = f64::INFINITY;
+    qs[7 * (m - 1)] = f64::NAN;
+    let mut out = vec![0.0; 16 * m];
+    let e = tip_transforms_parallel(&chain, &qs, &mut out).unwrap_err();
+    assert!(e.to_string().contains(&format!("q[{}] = inf", 7 * (m - 2) + 3)), "{e}");
+    let e = tip_transforms_parallel(&chain, &qs[..7], &mut out).unwrap_err();
+    assert!(e.to_string().contains("expected length 16"), "{e}");
 }

@@ -6,7 +6,9 @@ scene and inputs, a separate process) with one repetition of the same calls thro
 * ``Controller.step``: the built-in 7-joint arm, pose task, a sphere whose pose is given every tick
   (``obstacle_poses``), 5000 ticks per repetition; both sides must do the same corrections (checked);
 * ``Robot.fk`` at one configuration (float64 numpy array in, position and rotation arrays out);
-* ``Robot.fk_batch`` of 10 000 configurations against a Python loop over ``Robot.fk``.
+* ``Robot.fk_batch`` of 10 000 configurations against a Python loop over ``Robot.fk``, beside the
+  Rust kernel alone on the same number of configurations (on one thread, and spread over threads as
+  ``fk_batch`` does).
 
 Each figure is the median over the 7 repetitions of the mean time per call in a repetition (the
 spread is printed: the machine may be shared).
@@ -105,12 +107,14 @@ def main():
     args = parser.parse_args()
     subprocess.run(["cargo", "build", "--quiet", "--release", "--example", "binding_baseline"], cwd=REPO, check=True)
     binary = REPO / "target" / "release" / "examples" / "binding_baseline"
-    rust_step, rust_fk, step_reps, fk_reps = [], [], [], []
+    rust_step, rust_fk, step_reps, fk_reps, rust_batch, rust_parallel = [], [], [], [], [], []
     for _ in range(REPS):
         out = subprocess.run([str(binary), "--reps", "1"], check=True, capture_output=True, text=True).stdout
         r = json.loads(out.strip().splitlines()[-1])
         rust_step.append(r["step_ns"])
         rust_fk.append(r["fk_ns"])
+        rust_batch.append(r["batch_ns"])
+        rust_parallel.append(r["batch_parallel_ns"])
         ns, iterations = python_step()
         if iterations != r["step_iterations"]:
             raise SystemExit(f"not the same work: Python {iterations} corrections, Rust {r['step_iterations']}")
@@ -136,6 +140,8 @@ def main():
         "fk_batch_10000_ms": batch_ns / 1e6,
         "fk_loop_10000_ms": loop_ns / 1e6,
         "batch_speedup": loop_ns / batch_ns,
+        "batch_rust_one_thread_10000_ms": float(np.median(rust_batch)) * BATCH / 1e6,
+        "batch_rust_parallel_10000_ms": float(np.median(rust_parallel)) * BATCH / 1e6,
         "step_rust_reps_ns": rust["step_ns_reps"],
         "step_python_reps_ns": [round(v, 1) for v in step_reps],
         "fk_rust_reps_ns": rust["fk_ns_reps"],
@@ -154,6 +160,10 @@ def main():
     print(
         f"fk_batch of {BATCH}: {batch_ns / 1e6:.2f} ms; Python loop over fk: {loop_ns / 1e6:.2f} ms; "
         f"batch {loop_ns / batch_ns:.1f}x faster"
+    )
+    print(
+        f"  the Rust kernel alone on {BATCH}: {np.median(rust_batch) * BATCH / 1e6:.2f} ms on one thread, "
+        f"{np.median(rust_parallel) * BATCH / 1e6:.2f} ms spread over threads (as fk_batch)"
     )
     print(f"(medians of {REPS} alternated repetitions; overhead: median of the per-repetition differences;")
     print(f" {TICKS} ticks per repetition, {iterations} corrections on both sides; load average {os.getloadavg()[0]:.2f})")

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use elude::Chain;
 use elude::control::{Bounds, LimitSettings};
-use elude::kinematics::batch::tip_transforms;
+use elude::kinematics::batch::tip_transforms_parallel;
 use elude::kinematics::forward::{Frame, forward, jacobian};
 use elude::model::bodies::{Body, load_bodies, load_bodies_file};
 use elude::model::srdf::{Srdf, load_srdf};
@@ -19,7 +19,7 @@ use pyo3::types::{PyDict, PyList};
 use crate::convert::{array2, vector};
 
 use crate::convert::{LimitArrays, PoseArrays};
-use crate::errors::{IntoPy, guard, value_error};
+use crate::errors::{IntoPy, guard, to_py, value_error};
 
 /// A robot arm: the serial chain from a root link to a tip link.
 ///
@@ -241,8 +241,9 @@ impl Robot {
     /// Forward kinematics of many configurations: ``Q`` of shape ``(m, n)`` gives the tip poses as
     /// homogeneous matrices, shape ``(m, 4, 4)`` (``T[:3, :3]`` the rotation, ``T[:3, 3]`` the
     /// position [m]). Computed in Rust, without the Python interpreter lock, by the library's batch
-    /// kernel (several configurations at once in vector registers); equal to ``fk`` of each row to
-    /// the last bit.
+    /// kernel (four configurations at a time in vector registers; batches of 2048 rows or more
+    /// spread over the cores): equal to ``fk`` of each row to the last bit. A float64 C-contiguous
+    /// ``Q`` is read in place. Raises ``ValueError`` for a wrong shape or a non-finite value.
     fn fk_batch<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         guard(|| {
             let n = self.chain.dof();
@@ -252,31 +253,29 @@ impl Robot {
                 return Err(value_error(format!("Q: expected shape (m, {n}), got {shape:?}")));
             }
             let m = shape[0];
-            // A C-contiguous input is read in place (one borrow); any other layout is copied.
+            // A C-contiguous input is read in place (one borrow); any other layout (Fortran order,
+            // strides), row by row into a copy. (`as_slice` also accepts Fortran order: not row-major.)
             let copied: Vec<f64>;
             let qs: &[f64] = match a.as_slice() {
-                Ok(s) => s,
-                Err(_) => {
+                Ok(s) if a.is_c_contiguous() => s,
+                _ => {
                     copied = a.as_array().iter().copied().collect();
                     &copied
                 }
             };
-            if let Some(i) = qs.iter().position(|v| !v.is_finite()) {
-                return Err(value_error(format!(
-                    "Q[{}, {}] = {}: expected a finite number",
-                    i / n,
-                    i % n,
-                    qs[i]
-                )));
-            }
             let out = PyArray3::zeros(py, [m, 4, 4], false);
             {
                 let mut w = out.readwrite();
                 let s = w.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
                 let chain = &self.chain;
-                // One thread (the interpreter lock released): lanes of configurations in vector
-                // registers through the library's batch kernel, bit-identical to fk.
-                py.detach(|| tip_transforms(chain, qs, s)).py()?;
+                // The interpreter lock released: the kernel checks the values (finite) as it goes.
+                py.detach(|| tip_transforms_parallel(chain, qs, s)).map_err(|e| match e {
+                    elude::Error::Parameter { value, .. } => {
+                        let i = qs.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                        value_error(format!("Q[{}, {}] = {value}: expected a finite number", i / n, i % n))
+                    }
+                    e => to_py(e),
+                })?;
             }
             Ok(out)
         })

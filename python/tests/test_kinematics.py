@@ -93,3 +93,17 @@ def test_package_path_loads_the_collision_meshes():
     assert kinds == {"mesh"}, kinds
     assert {f"panda_link{i}" for i in range(8)} <= links, links
     assert all(b["volume"] > 0 for b in r.bodies)
+
+
+def test_fortran_ordered_and_strided_inputs_are_read_in_c_order():
+    r = elude.Robot.builtin("arm7")
+    Q = np.random.default_rng(5).uniform(-2.0, 2.0, size=(3000, 7))
+    T = r.fk_batch(Q)
+    for other in (np.asfortranarray(Q), np.repeat(Q, 2, axis=0)[::2], np.hstack([Q, Q])[:, :7]):
+        assert np.array_equal(r.fk_batch(other), T)
+    # A transposed rotation (a Fortran-ordered view) is the transpose, not the memory as it lies.
+    q0 = np.array([0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0])
+    p, R = r.fk(q0)
+    a = elude.Controller(r, q0=q0).step(p, np.ascontiguousarray(R.T))
+    b = elude.Controller(r, q0=q0).step(p, R.T)
+    assert np.array_equal(a.q, b.q) and not np.array_equal(a.q, q0)

@@ -11,6 +11,13 @@
 //! same order (the recursion `p' = p + R·t_k`, `R' = R·R_k`, then the joint's rotation or
 //! translation, and the tip placement), so the results are bit-identical to
 //! [`super::forward::tip_pose`]; only the bookkeeping differs (no per-joint frames are stored).
+//!
+//! [`tip_transforms_parallel`] spreads large batches over rayon's threads in chunks of
+//! [`PARALLEL_CHUNK`] rows; each row still goes through the same kernel, so the results are the same
+//! bits whatever the split.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, PoisonError};
 
 use crate::error::{Error, Result, check_finite};
 use crate::model::chain::Chain;
@@ -19,12 +26,69 @@ use crate::scalar::{Mat3, axis_angle_sc};
 /// Configurations computed together.
 pub const LANES: usize = 4;
 
+/// Rows per task of [`tip_transforms_parallel`] (a multiple of [`LANES`]; about 25 µs of work on a
+/// 7-joint arm).
+pub const PARALLEL_CHUNK: usize = 64 * LANES;
+
+/// Fewest rows [`tip_transforms_parallel`] spreads over threads: below, waking the workers costs
+/// more than it saves, and the batch runs on the calling thread.
+pub const PARALLEL_MIN: usize = 8 * PARALLEL_CHUNK;
+
 type Lanes = [f64; LANES];
 
 /// The tip transforms of the `m = qs.len() / n` configurations in `qs` (`m × n`, row-major) into
-/// `out` (`m × 16`, each transform row-major). Errors: `qs` not a whole number of rows, `out` of the
-/// wrong length, or a non-finite joint value.
+/// `out` (`m × 16`, each transform row-major), on the calling thread. Errors (before anything is
+/// written): `qs` not a whole number of rows, `out` of the wrong length, or a non-finite joint value.
 pub fn tip_transforms(chain: &Chain, qs: &[f64], out: &mut [f64]) -> Result<()> {
+    check_sizes(chain, qs, out)?;
+    if !all_finite(qs) {
+        check_finite("q", qs)?;
+    }
+    rows(chain, qs, out);
+    Ok(())
+}
+
+/// [`tip_transforms`] with batches of at least [`PARALLEL_MIN`] rows spread over rayon's global
+/// thread pool (smaller batches, or a pool of one thread, run on the calling thread alone). The rows
+/// are handed out [`PARALLEL_CHUNK`] at a time to the calling thread and to the pool's workers, each
+/// taking the next chunk when done with one: the calling thread works from the start, so a batch is
+/// not slowed down when the workers are busy elsewhere (a loaded machine). The same bits as
+/// [`tip_transforms`]. Errors as [`tip_transforms`]; after a non-finite value, `out` may be partly
+/// written.
+pub fn tip_transforms_parallel(chain: &Chain, qs: &[f64], out: &mut [f64]) -> Result<()> {
+    let (n, m) = check_sizes(chain, qs, out)?;
+    let helpers = rayon::current_num_threads().min(m.div_ceil(PARALLEL_CHUNK)).saturating_sub(1);
+    if m < PARALLEL_MIN || helpers == 0 {
+        return tip_transforms(chain, qs, out);
+    }
+    let chunks = Mutex::new(qs.chunks(PARALLEL_CHUNK * n).zip(out.chunks_mut(16 * PARALLEL_CHUNK)));
+    let finite = AtomicBool::new(true);
+    let work = || {
+        loop {
+            let next = chunks.lock().unwrap_or_else(PoisonError::into_inner).next();
+            let Some((q, t)) = next else { break };
+            if all_finite(q) {
+                rows(chain, q, t);
+            } else {
+                finite.store(false, Ordering::Relaxed);
+            }
+        }
+    };
+    rayon::in_place_scope(|scope| {
+        for _ in 0..helpers {
+            scope.spawn(|_| work());
+        }
+        work();
+    });
+    if !finite.load(Ordering::Relaxed) {
+        // Names the first non-finite value.
+        check_finite("q", qs)?;
+    }
+    Ok(())
+}
+
+/// `(n, m)` after checking that `qs` holds whole rows and `out` 16 numbers per row.
+fn check_sizes(chain: &Chain, qs: &[f64], out: &[f64]) -> Result<(usize, usize)> {
     let n = chain.dof();
     if n == 0 || qs.len() % n != 0 {
         return Err(Error::Dimension {
@@ -41,10 +105,26 @@ pub fn tip_transforms(chain: &Chain, qs: &[f64], out: &mut [f64]) -> Result<()> 
             got: out.len(),
         });
     }
-    check_finite("q", qs)?;
+    Ok((n, m))
+}
+
+/// Whether every value is finite: no early exit, so that the loop compiles to vector instructions
+/// (the position of a bad value is found by [`check_finite`], on the error path only).
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |ok, v| ok & v.is_finite())
+}
+
+/// The transforms of the checked rows `qs` into `out`: [`LANES`] rows at a time, the remainder one
+/// by one through [`super::forward::forward`].
+fn rows(chain: &Chain, qs: &[f64], out: &mut [f64]) {
+    let n = chain.dof();
+    let m = qs.len() / n;
     let full = m / LANES * LANES;
     for (q, t) in qs[..full * n].chunks_exact(LANES * n).zip(out[..16 * full].chunks_exact_mut(16 * LANES)) {
         lanes(chain, q, t);
+    }
+    if full == m {
+        return;
     }
     let mut frames = vec![super::forward::Frame::default(); n + 1];
     for (q, t) in qs[full * n..].chunks_exact(n).zip(out[16 * full..].chunks_exact_mut(16)) {
@@ -56,7 +136,6 @@ pub fn tip_transforms(chain: &Chain, qs: &[f64], out: &mut [f64]) -> Result<()> 
         }
         t[12..].copy_from_slice(&[0.0, 0.0, 0.0, 1.0]);
     }
-    Ok(())
 }
 
 /// `r · b` per lane for a constant `b` (the order of [`crate::scalar::mat_mul_f64`]).
