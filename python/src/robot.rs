@@ -8,9 +8,10 @@ use std::path::PathBuf;
 
 use elude::Chain;
 use elude::control::{Bounds, LimitSettings};
-use elude::kinematics::batch::tip_transforms;
+use elude::kinematics::batch::tip_transforms_parallel;
 use elude::kinematics::forward::{Frame, forward, jacobian};
 use elude::model::bodies::{Body, load_bodies, load_bodies_file};
+use elude::model::srdf::{Srdf, load_srdf};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -18,7 +19,7 @@ use pyo3::types::{PyDict, PyList};
 use crate::convert::{array2, vector};
 
 use crate::convert::{LimitArrays, PoseArrays};
-use crate::errors::{IntoPy, guard, value_error};
+use crate::errors::{IntoPy, guard, to_py, value_error};
 
 /// A robot arm: the serial chain from a root link to a tip link.
 ///
@@ -33,6 +34,9 @@ pub struct Robot {
     /// The URDF collision bodies per rigid part (`[0]` the base, `[k + 1]` moved by joint `k`), when
     /// they could be loaded: the arm's body model for avoidance by default.
     pub(crate) parts: Option<Vec<Vec<Body>>>,
+    /// The SRDF given to `from_urdf` (its link names checked against the URDF): its
+    /// `disable_collisions` pairs are skipped by self-collision avoidance.
+    pub(crate) srdf: Option<Srdf>,
     frames: std::sync::Mutex<Vec<Frame<f64>>>,
 }
 
@@ -40,7 +44,7 @@ impl Robot {
     pub(crate) fn new(chain: Chain) -> elude::Result<Self> {
         let bounds = Bounds::new(&chain, &LimitSettings::default())?;
         let frames = vec![Frame::default(); chain.dof() + 1];
-        Ok(Robot { chain, bounds, parts: None, frames: std::sync::Mutex::new(frames) })
+        Ok(Robot { chain, bounds, parts: None, srdf: None, frames: std::sync::Mutex::new(frames) })
     }
 
     /// The tip frame at `q` (length checked).
@@ -63,15 +67,20 @@ impl Robot {
     /// raises ``ValueError``. Without it, the collision bodies are loaded when they need no package
     /// root (primitives, relative mesh paths), and otherwise left out (``bodies`` is empty).
     ///
-    /// Raises ``ValueError`` for a missing or malformed file or an unknown link (the message names
-    /// the element and the valid choices).
+    /// ``srdf``: an SRDF file (MoveIt's companion of the URDF) whose ``disable_collisions`` pairs
+    /// self-collision avoidance skips (``Controller(settings={"self_collision": {...}})``); its link
+    /// names are checked against every link of the URDF.
+    ///
+    /// Raises ``ValueError`` for a missing or malformed file, an unknown link, or an SRDF naming a
+    /// link the URDF lacks (the message names the element and the valid choices).
     #[staticmethod]
-    #[pyo3(signature = (path, tip, root=None, package_path=None))]
+    #[pyo3(signature = (path, tip, root=None, package_path=None, srdf=None))]
     fn from_urdf(
         path: PathBuf,
         tip: &str,
         root: Option<&str>,
         package_path: Option<&Bound<'_, PyAny>>,
+        srdf: Option<PathBuf>,
     ) -> PyResult<Self> {
         let roots: Vec<PathBuf> = match package_path {
             None => vec![],
@@ -92,6 +101,12 @@ impl Robot {
                 Some(load_bodies_file(&path, &robot.chain, &roots).py()?)
             }
             .filter(|parts| parts.iter().any(|p| !p.is_empty()));
+            if let Some(file) = srdf {
+                let srdf = load_srdf(&file).py()?;
+                let links = elude::model::urdf::link_names_file(&path).py()?;
+                srdf.check_links(&links.iter().map(String::as_str).collect::<Vec<_>>()).py()?;
+                robot.srdf = Some(srdf);
+            }
             Ok(robot)
         })
     }
@@ -111,6 +126,13 @@ impl Robot {
             }
             Ok(robot)
         })
+    }
+
+    /// The ``disable_collisions`` pairs of the SRDF given to ``from_urdf``: ``(link1, link2,
+    /// reason)`` tuples in document order (empty without an SRDF).
+    #[getter]
+    fn srdf_pairs(&self) -> Vec<(String, String, String)> {
+        self.srdf.as_ref().map(|s| s.pairs.clone()).unwrap_or_default()
     }
 
     /// The robot's name (URDF ``<robot name>``).
@@ -219,8 +241,9 @@ impl Robot {
     /// Forward kinematics of many configurations: ``Q`` of shape ``(m, n)`` gives the tip poses as
     /// homogeneous matrices, shape ``(m, 4, 4)`` (``T[:3, :3]`` the rotation, ``T[:3, 3]`` the
     /// position [m]). Computed in Rust, without the Python interpreter lock, by the library's batch
-    /// kernel (several configurations at once in vector registers); equal to ``fk`` of each row to
-    /// the last bit.
+    /// kernel (four configurations at a time in vector registers; batches of 2048 rows or more
+    /// spread over the cores): equal to ``fk`` of each row to the last bit. A float64 C-contiguous
+    /// ``Q`` is read in place. Raises ``ValueError`` for a wrong shape or a non-finite value.
     fn fk_batch<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         guard(|| {
             let n = self.chain.dof();
@@ -230,31 +253,29 @@ impl Robot {
                 return Err(value_error(format!("Q: expected shape (m, {n}), got {shape:?}")));
             }
             let m = shape[0];
-            // A C-contiguous input is read in place (one borrow); any other layout is copied.
+            // A C-contiguous input is read in place (one borrow); any other layout (Fortran order,
+            // strides), row by row into a copy. (`as_slice` also accepts Fortran order: not row-major.)
             let copied: Vec<f64>;
             let qs: &[f64] = match a.as_slice() {
-                Ok(s) => s,
-                Err(_) => {
+                Ok(s) if a.is_c_contiguous() => s,
+                _ => {
                     copied = a.as_array().iter().copied().collect();
                     &copied
                 }
             };
-            if let Some(i) = qs.iter().position(|v| !v.is_finite()) {
-                return Err(value_error(format!(
-                    "Q[{}, {}] = {}: expected a finite number",
-                    i / n,
-                    i % n,
-                    qs[i]
-                )));
-            }
             let out = PyArray3::zeros(py, [m, 4, 4], false);
             {
                 let mut w = out.readwrite();
                 let s = w.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
                 let chain = &self.chain;
-                // One thread (the interpreter lock released): lanes of configurations in vector
-                // registers through the library's batch kernel, bit-identical to fk.
-                py.detach(|| tip_transforms(chain, qs, s)).py()?;
+                // The interpreter lock released: the kernel checks the values (finite) as it goes.
+                py.detach(|| tip_transforms_parallel(chain, qs, s)).map_err(|e| match e {
+                    elude::Error::Parameter { value, .. } => {
+                        let i = qs.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                        value_error(format!("Q[{}, {}] = {value}: expected a finite number", i / n, i % n))
+                    }
+                    e => to_py(e),
+                })?;
             }
             Ok(out)
         })
