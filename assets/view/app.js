@@ -213,8 +213,8 @@ function legendRow(css, label) {
 }
 legendRow('background:#111;height:2px', 'desired path');
 legendRow('background:#d62728;height:2px', 'traced tip path');
-const measured = (key) => data.links.some((l) => (l[key] || []).some((c) => c !== null));
-const hasClearance = measured('clearance'), hasSelf = measured('self_clearance');
+const linksMeasure = (key) => data.links.some((l) => (l[key] || []).some((c) => c !== null));
+const hasClearance = linksMeasure('clearance'), hasSelf = linksMeasure('self_clearance');
 if (hasClearance || hasSelf) {
   const ranges = [];
   if (hasClearance) ranges.push('obstacles 0 … ' + scale.toFixed(3) + ' m');
