@@ -18,6 +18,24 @@ use elude::runs::report::{Summary, write_csv};
 use elude::runs::scenario::ScenarioFile;
 use elude::runs::suite;
 
+/// `println!` on standard output that ends the program quietly (status 0) when the reader has gone,
+/// e.g. `elude | head`, instead of panicking; another write error is reported (status 1).
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        if let Err(e) = writeln!(std::io::stdout(), $($arg)*) {
+            stdout_failed(e);
+        }
+    }};
+}
+
+fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(0);
+    }
+    eprintln!("error: cannot write to standard output: {e}");
+    std::process::exit(1);
+}
+
 #[derive(Parser)]
 #[command(
     name = "elude",
@@ -153,7 +171,7 @@ fn real_main() -> Result<()> {
                 &package_path,
                 strict,
             )?;
-            println!("{report}");
+            out!("{report}");
             Ok(())
         }
         Command::SelfPairs { file, tip, root, package_path, srdf, samples, seed } => {
@@ -167,19 +185,19 @@ fn real_main() -> Result<()> {
             let mut disabled = vec![];
             for s in &stats {
                 let share = s.in_contact as f64 / s.samples.max(1) as f64;
-                println!("{:>7.3} %  {} – {}", 100.0 * share, s.links.0, s.links.1);
+                out!("{:>7.3} %  {} – {}", 100.0 * share, s.links.0, s.links.1);
                 if s.in_contact == 0 || s.in_contact == s.samples {
                     disabled.push(format!("[\"{}\", \"{}\"]", s.links.0, s.links.1));
                 }
             }
-            println!("# pairs that never or always touched over {samples} configurations (seed {seed}):");
-            println!("disabled = [{}]", disabled.join(", "));
+            out!("# pairs that never or always touched over {samples} configurations (seed {seed}):");
+            out!("disabled = [{}]", disabled.join(", "));
             Ok(())
         }
         Command::Fk { file, tip, root, q } => {
             let chain = elude::model::urdf::load_file(&file, root.as_deref(), Some(&tip), &[])?;
             let json = elude::kinematics::forward::fk_json(&chain, &q)?;
-            println!("{}", serde_json::to_string_pretty(&json)?);
+            out!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
         Command::Accuracy { out } => run_accuracy(&out),
@@ -319,7 +337,7 @@ fn run_ik(a: &IkArgs) -> Result<bool> {
         task: task.name(),
         joints: chain.joint_names(),
     };
-    println!("{}", serde_json::to_string_pretty(&json)?);
+    out!("{}", serde_json::to_string_pretty(&json)?);
     Ok(r.solved())
 }
 
@@ -385,9 +403,9 @@ fn run_suite(out: &Path, only: &[String], all: bool) -> Result<()> {
     print_table(&rows);
     print_verdicts(&rows);
     for s in &skipped {
-        println!("{s}");
+        out!("{s}");
     }
-    println!(
+    out!(
         "\nfigures, trajectory.csv, summary.json and view.html (open in a browser) of each run under {}/<scenario>/<variant>/",
         out.display()
     );
@@ -408,11 +426,11 @@ fn progress_bar(len: u64) -> ProgressBar {
 
 /// One verdict line per scenario, in suite order.
 fn print_verdicts(rows: &[Summary]) {
-    println!("\nverdicts:");
+    out!("\nverdicts:");
     let mut i = 0;
     while i < rows.len() {
         let j = rows[i..].iter().position(|s| s.scenario != rows[i].scenario).map_or(rows.len(), |p| i + p);
-        println!("  {}: {}", rows[i].scenario, elude::runs::verdict::verdict(&rows[i..j]));
+        out!("  {}: {}", rows[i].scenario, elude::runs::verdict::verdict(&rows[i..j]));
         i = j;
     }
 }
@@ -424,8 +442,8 @@ fn run_accuracy(out: &Path) -> Result<()> {
     for f in report.figures() {
         fs::write(out.join(&f.file), &f.svg)?;
     }
-    print!("{}", report.table());
-    println!("\noutputs under {}/", out.display());
+    out!("{}", report.table().trim_end_matches('\n'));
+    out!("\noutputs under {}/", out.display());
     Ok(())
 }
 
@@ -457,8 +475,8 @@ fn run_file(file: &str, variant: Option<&str>, out: Option<PathBuf>) -> Result<(
     print_table(&rows);
     print_verdicts(&rows);
     match variants.first() {
-        Some(Some(_)) => println!("outputs under {}/<variant>/", base.display()),
-        _ => println!("outputs under {}/", base.display()),
+        Some(Some(_)) => out!("outputs under {}/<variant>/", base.display()),
+        _ => out!("outputs under {}/", base.display()),
     }
     Ok(())
 }
@@ -559,9 +577,9 @@ fn print_table(rows: &[Summary]) {
     for ((heading, _), w) in COLUMNS.iter().zip(widths) {
         header.push_str(&format!(" {heading:>w$}"));
     }
-    println!("{header}");
+    out!("{header}");
     for s in rows {
-        println!(
+        out!(
             "{:<32} {:<15} {:>7} {:>6} {:>7.3} {:>6} {:>11.3e} {:>10} {:>10} {:>9.2} {:>11} {:>8} {:>7}",
             s.scenario,
             s.variant,
@@ -578,8 +596,8 @@ fn print_table(rows: &[Summary]) {
             s.limited_samples.any,
         );
     }
-    println!("\ncolumns (-: does not apply to the run):");
+    out!("\ncolumns (-: does not apply to the run):");
     for (heading, meaning) in COLUMNS {
-        println!("  {heading:<11} {meaning}");
+        out!("  {heading:<11} {meaning}");
     }
 }

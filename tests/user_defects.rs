@@ -215,3 +215,22 @@ fn every_table_explains_its_columns() {
     }
     assert!(stdout.contains("gap_max") && stdout.contains("over-promised"), "{stdout}");
 }
+
+/// Output piped into a reader that has gone (`elude run … | head -0`) ends the program quietly
+/// with status 0, not with a panic: the pipe's read end is closed before the run prints.
+#[test]
+fn a_closed_stdout_ends_the_program_quietly() {
+    let dir = scratch("closed_stdout");
+    let mut child = Command::new(BIN)
+        .current_dir(&dir)
+        .args(["run", "s61_euclid_limited", "--variant", "avoid", "--out", "out"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = text(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+}
