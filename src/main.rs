@@ -504,17 +504,10 @@ fn run_one(file: &ScenarioFile, variant: Option<&str>, dir: &Path) -> Result<Don
     let s = &output.summary;
     let mut warnings = vec![];
     if elude::runs::verdict::broke_limits(s) {
-        let mut broken = vec![];
-        if s.qdot_ratio_max > 1.0 {
-            broken.push(format!("joint speeds up to {:.2}× their limit", s.qdot_ratio_max));
-        }
-        if s.position_limit_violations > 0 {
-            broken.push(format!("{} samples outside a position range", s.position_limit_violations));
-        }
         warnings.push(format!(
             "{label}: the commands broke the joint limits{}: {}",
             if s.limits_enforced { "" } else { " (limits not enforced)" },
-            broken.join(", ")
+            elude::runs::verdict::broken_limits(s).join(", ")
         ));
     }
     if s.ee_error_initial > 1e-6 {

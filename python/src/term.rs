@@ -131,63 +131,56 @@ impl PythonTerm {
             })
         });
         let gradient: Option<GradientFn> = self.gradient.as_ref().map(|g| {
-            let g = g.clone_ref(py);
-            let s = slot.clone();
+            let (g, s) = (g.clone_ref(py), slot.clone());
             Box::new(move |q: &[f64], out: &mut [f64]| {
-                out.fill(f64::NAN);
-                if failed(&s) {
-                    return;
-                }
-                Python::attach(|py| {
-                    let r = (|| -> PyResult<()> {
-                        let v = g.bind(py).call1((PyArray1::from_slice(py, q),))?;
-                        let a = floats(&v, "gradient")?;
-                        if a.shape != [out.len()] {
-                            return Err(value_error(format!(
-                                "PythonTerm gradient: expected shape ({},), got {:?}",
-                                out.len(),
-                                a.shape
-                            )));
-                        }
-                        out.copy_from_slice(&a.data);
-                        Ok(())
-                    })();
-                    if let Err(e) = r {
-                        out.fill(f64::NAN);
-                        record(&s, e);
-                    }
-                })
+                let n = out.len();
+                call_into(&g, &s, q, out, "gradient", &[n], || format!("({n},)"));
             }) as GradientFn
         });
         let hessian: Option<HessianFn> = self.hessian.as_ref().map(|h| {
-            let h = h.clone_ref(py);
-            let s = slot.clone();
+            let (h, s) = (h.clone_ref(py), slot.clone());
             Box::new(move |q: &[f64], out: &mut [f64]| {
-                out.fill(f64::NAN);
-                if failed(&s) {
-                    return;
-                }
-                Python::attach(|py| {
-                    let r = (|| -> PyResult<()> {
-                        let v = h.bind(py).call1((PyArray1::from_slice(py, q),))?;
-                        let a = floats(&v, "hessian")?;
-                        let n = q.len();
-                        if a.shape != [n, n] {
-                            return Err(value_error(format!(
-                                "PythonTerm hessian: expected shape ({n}, {n}), got {:?}",
-                                a.shape
-                            )));
-                        }
-                        out.copy_from_slice(&a.data);
-                        Ok(())
-                    })();
-                    if let Err(e) = r {
-                        out.fill(f64::NAN);
-                        record(&s, e);
-                    }
-                })
+                let n = q.len();
+                call_into(&h, &s, q, out, "hessian", &[n, n], || format!("({n}, {n})"));
             }) as HessianFn
         });
         FunctionTerm::new(self.name.clone(), n, value, gradient, hessian)
     }
+}
+
+/// Calls the user's `f(q)` and copies its array of shape `shape` into `out`; `out` is NaN when an
+/// earlier call failed, when this one raises, or when the shape is wrong (the error, named
+/// `PythonTerm <what>: expected shape <expected>, got …`, goes to the slot).
+fn call_into(
+    f: &Py<PyAny>,
+    slot: &ErrorSlot,
+    q: &[f64],
+    out: &mut [f64],
+    what: &str,
+    shape: &[usize],
+    expected: impl Fn() -> String,
+) {
+    out.fill(f64::NAN);
+    if failed(slot) {
+        return;
+    }
+    Python::attach(|py| {
+        let r = (|| -> PyResult<()> {
+            let v = f.bind(py).call1((PyArray1::from_slice(py, q),))?;
+            let a = floats(&v, what)?;
+            if a.shape != shape {
+                return Err(value_error(format!(
+                    "PythonTerm {what}: expected shape {}, got {:?}",
+                    expected(),
+                    a.shape
+                )));
+            }
+            out.copy_from_slice(&a.data);
+            Ok(())
+        })();
+        if let Err(e) = r {
+            out.fill(f64::NAN);
+            record(slot, e);
+        }
+    })
 }

@@ -73,18 +73,11 @@ pub fn verdict(runs: &[Summary]) -> String {
         parts.push("all joints within limits".into());
     } else {
         for s in broke {
-            let mut what = vec![];
-            if s.qdot_ratio_max > 1.0 {
-                what.push(format!("joint speeds up to {:.2}× their limit", s.qdot_ratio_max));
-            }
-            if s.position_limit_violations > 0 {
-                what.push(format!("{} samples outside a position range", s.position_limit_violations));
-            }
             parts.push(format!(
                 "{} breaks the joint limits{}: {}",
                 s.variant,
                 if s.limits_enforced { "" } else { " (not enforced)" },
-                what.join(", ")
+                broken_limits(s).join(", ")
             ));
         }
     }
@@ -104,6 +97,18 @@ fn self_clearance(c: f64, pair: Option<&str>) -> String {
 /// Whether a run's commands broke a joint limit.
 pub fn broke_limits(s: &Summary) -> bool {
     s.qdot_ratio_max > 1.0 || s.position_limit_violations > 0
+}
+
+/// The joint limits a run's commands broke, in words (empty when none).
+pub fn broken_limits(s: &Summary) -> Vec<String> {
+    let mut what = vec![];
+    if s.qdot_ratio_max > 1.0 {
+        what.push(format!("joint speeds up to {:.2}× their limit", s.qdot_ratio_max));
+    }
+    if s.position_limit_violations > 0 {
+        what.push(format!("{} samples outside a position range", s.position_limit_violations));
+    }
+    what
 }
 
 /// What went wrong in a run besides clearance and limits: unconverged samples, lag, unreachable
