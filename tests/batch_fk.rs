@@ -1,6 +1,7 @@
-//! The batch forward kinematics equals the single one bit for bit, on every built-in robot and on
-//! the shared real-world URDFs (skipped when absent), for batch sizes with and without a remainder
-//! of the lane count, on one thread and spread over threads; and it refuses malformed input.
+//! The batch forward kinematics equals the single one (`tip_pose`) bit for bit, on every built-in
+//! robot and on the shared real-world URDFs (skipped when absent), for batch sizes with and without
+//! a remainder of the lane count, on one thread and spread over threads; both agree with the generic
+//! kernel on libm's sine and cosine to rounding; and it refuses malformed input.
 
 mod common;
 
@@ -58,6 +59,21 @@ fn check(chain: &Chain, seed: u64) {
                 assert_eq!(t[4 * i + 3].to_bits(), f.p[i].to_bits(), "{}: p[{i}] at {row:?}", chain.name());
             }
             assert_eq!(&t[12..], &[0.0, 0.0, 0.0, 1.0]);
+            // The generic kernel, on libm's sine and cosine (within 1 ulp of elude's): equal to
+            // rounding.
+            let mut frames = vec![elude::kinematics::forward::Frame::default(); n + 1];
+            elude::kinematics::forward::forward(chain, row, &mut frames);
+            let g = &frames[n];
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!(
+                        (g.r[i][j] - f.r[i][j]).abs() <= 1e-14,
+                        "{}: R[{i}][{j}] at {row:?}",
+                        chain.name()
+                    );
+                }
+                assert!((g.p[i] - f.p[i]).abs() <= 1e-14, "{}: p[{i}] at {row:?}", chain.name());
+            }
         }
     }
 }

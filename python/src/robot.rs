@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use elude::Chain;
 use elude::control::{Bounds, LimitSettings};
 use elude::kinematics::batch::tip_transforms_parallel;
-use elude::kinematics::forward::{Frame, forward, jacobian};
+use elude::kinematics::forward::{Frame, forward_f64, jacobian};
 use elude::model::bodies::{Body, load_bodies, load_bodies_file};
 use elude::model::srdf::{Srdf, load_srdf};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
@@ -51,7 +51,7 @@ impl Robot {
     fn tip(&self, q: &[f64]) -> elude::Result<Frame<f64>> {
         self.chain.check_q(q)?;
         let mut frames = self.frames.lock().unwrap_or_else(|e| e.into_inner());
-        forward(&self.chain, q, &mut frames);
+        forward_f64(&self.chain, q, &mut frames);
         Ok(frames[self.chain.dof()])
     }
 }
@@ -241,8 +241,9 @@ impl Robot {
     /// Forward kinematics of many configurations: ``Q`` of shape ``(m, n)`` gives the tip poses as
     /// homogeneous matrices, shape ``(m, 4, 4)`` (``T[:3, :3]`` the rotation, ``T[:3, 3]`` the
     /// position [m]). Computed in Rust, without the Python interpreter lock, by the library's batch
-    /// kernel (four configurations at a time in vector registers; batches of 2048 rows or more
-    /// spread over the cores): equal to ``fk`` of each row to the last bit. A float64 C-contiguous
+    /// kernel (four configurations at a time in vector registers, sines and cosines included;
+    /// batches of 2048 rows or more spread over the cores): equal to ``fk`` of each row to the last
+    /// bit. A float64 C-contiguous
     /// ``Q`` is read in place. Raises ``ValueError`` for a wrong shape or a non-finite value.
     fn fk_batch<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         guard(|| {

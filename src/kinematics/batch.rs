@@ -6,11 +6,15 @@
 //! `T = [R p; 0 0 0 1]`, each 4 × 4 row-major (16 numbers).
 //!
 //! [`LANES`] configurations go through the chain together in structure-of-arrays form (one `[f64;
-//! LANES]` per matrix entry), so that the frame products compile to vector instructions. Each lane
-//! performs exactly the floating-point operations of [`super::forward::forward`] on `f64`, in the
-//! same order (the recursion `p' = p + R·t_k`, `R' = R·R_k`, then the joint's rotation or
-//! translation, and the tip placement), so the results are bit-identical to
-//! [`super::forward::tip_pose`]; only the bookkeeping differs (no per-joint frames are stored).
+//! LANES]` per matrix entry), so that the frame products compile to vector instructions; the
+//! sines and cosines of all joints come first, two joints (`2 × LANES` angles) at a time, from the
+//! vectorised [`super::trig::sin_cos_lanes`]. Each lane performs exactly the floating-point
+//! operations of [`super::forward::forward_f64`], in the same order (the recursion
+//! `p' = p + R·t_k`, `R' = R·R_k`, then the joint's rotation or translation, and the tip
+//! placement), so the results are bit-identical to [`super::forward::tip_pose`]; only the
+//! bookkeeping differs (no per-joint frames are stored). On x86-64 the kernel is also compiled for
+//! AVX2 and chosen at run time when the CPU has it (the same bits, about twice the speed of the
+//! baseline SSE2 build on a 7-joint arm).
 //!
 //! [`tip_transforms_parallel`] spreads large batches over rayon's threads in chunks of
 //! [`PARALLEL_CHUNK`] rows; each row still goes through the same kernel, so the results are the same
@@ -35,6 +39,10 @@ pub const PARALLEL_CHUNK: usize = 64 * LANES;
 pub const PARALLEL_MIN: usize = 8 * PARALLEL_CHUNK;
 
 type Lanes = [f64; LANES];
+
+/// Joints whose sines and cosines are computed together (`GROUP × LANES` angles): two keep the
+/// polynomial chains overlapping without running out of vector registers.
+const GROUP: usize = 2;
 
 /// The tip transforms of the `m = qs.len() / n` configurations in `qs` (`m × n`, row-major) into
 /// `out` (`m × 16`, each transform row-major), on the calling thread. Errors (before anything is
@@ -114,28 +122,49 @@ fn all_finite(values: &[f64]) -> bool {
     values.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
-/// The transforms of the checked rows `qs` into `out`: [`LANES`] rows at a time, the remainder one
-/// by one through [`super::forward::forward`].
+/// The transforms of the checked rows `qs` into `out`, by the widest vector instructions the CPU
+/// has: the kernel is compiled twice, for the baseline instruction set and for AVX2 (x86-64),
+/// and picked at run time. Both perform the same IEEE operations in the same order (Rust does not
+/// fuse multiplies and adds on its own), so the choice changes the speed, never a bit.
 fn rows(chain: &Chain, qs: &[f64], out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        #[allow(unsafe_code)]
+        unsafe {
+            return rows_avx2(chain, qs, out);
+        }
+    }
+    rows_portable(chain, qs, out);
+}
+
+/// [`rows_portable`] compiled with AVX2 enabled.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rows_avx2(chain: &Chain, qs: &[f64], out: &mut [f64]) {
+    rows_portable(chain, qs, out);
+}
+
+/// [`LANES`] rows at a time; a remainder of fewer rows goes through the same kernel padded with
+/// zero angles (so that every row gets the same operations, whatever the batch size).
+#[inline(always)]
+fn rows_portable(chain: &Chain, qs: &[f64], out: &mut [f64]) {
     let n = chain.dof();
     let m = qs.len() / n;
     let full = m / LANES * LANES;
+    let mut trig = vec![[[0.0; LANES]; 2]; n + GROUP];
     for (q, t) in qs[..full * n].chunks_exact(LANES * n).zip(out[..16 * full].chunks_exact_mut(16 * LANES)) {
-        lanes(chain, q, t);
+        lanes(chain, q, &mut trig, t);
     }
-    if full == m {
+    let rest = m - full;
+    if rest == 0 {
         return;
     }
-    let mut frames = vec![super::forward::Frame::default(); n + 1];
-    for (q, t) in qs[full * n..].chunks_exact(n).zip(out[16 * full..].chunks_exact_mut(16)) {
-        super::forward::forward(chain, q, &mut frames);
-        let f = &frames[n];
-        for i in 0..3 {
-            t[4 * i..4 * i + 3].copy_from_slice(&f.r[i]);
-            t[4 * i + 3] = f.p[i];
-        }
-        t[12..].copy_from_slice(&[0.0, 0.0, 0.0, 1.0]);
-    }
+    let mut q = vec![0.0; LANES * n];
+    q[..rest * n].copy_from_slice(&qs[full * n..]);
+    let mut t = [0.0; 16 * LANES];
+    lanes(chain, &q, &mut trig, &mut t);
+    out[16 * full..].copy_from_slice(&t[..16 * rest]);
 }
 
 /// `r · b` per lane for a constant `b` (the order of [`crate::scalar::mat_mul_f64`]).
@@ -162,9 +191,24 @@ fn advance(p: &mut [Lanes; 3], r: &[[Lanes; 3]; 3], t: &[f64; 3]) {
     }
 }
 
-/// [`LANES`] configurations (`q`: `LANES × n`) into `out` (`LANES × 16`).
-fn lanes(chain: &Chain, q: &[f64], out: &mut [f64]) {
+/// [`LANES`] configurations (`q`: `LANES × n`) into `out` (`LANES × 16`); `trig` (`n + 1`
+/// entries) is scratch for the sines and cosines.
+#[inline(always)]
+fn lanes(chain: &Chain, q: &[f64], trig: &mut [[Lanes; 2]], out: &mut [f64]) {
     let n = chain.dof();
+    // Every joint's sine and cosine first, GROUP joints at a time: independent of the frames, so the
+    // polynomial chains of several joints overlap in the pipeline.
+    for k in (0..n).step_by(GROUP) {
+        let x: [f64; GROUP * LANES] = std::array::from_fn(|i| {
+            let (j, l) = (k + i / LANES, i % LANES);
+            if j < n { q[l * n + j] } else { 0.0 }
+        });
+        let (s, c) = super::trig::sin_cos_lanes(&x);
+        for h in 0..GROUP {
+            trig[k + h][0].copy_from_slice(&s[h * LANES..(h + 1) * LANES]);
+            trig[k + h][1].copy_from_slice(&c[h * LANES..(h + 1) * LANES]);
+        }
+    }
     let mut r = [[[0.0; LANES]; 3]; 3];
     for (i, row) in r.iter_mut().enumerate() {
         row[i] = [1.0; LANES];
@@ -185,11 +229,7 @@ fn lanes(chain: &Chain, q: &[f64], out: &mut [f64]) {
             }
             continue;
         }
-        let mut s = [0.0; LANES];
-        let mut c = [0.0; LANES];
-        for l in 0..LANES {
-            (s[l], c[l]) = qk[l].sin_cos();
-        }
+        let [s, c] = trig[k];
         if let Some((a, b, sign)) = seg.principal {
             for row in r.iter_mut() {
                 for l in 0..LANES {

@@ -94,19 +94,28 @@ pub fn forward_with_trig<T: Scalar>(
     frames[chain.dof()] = Frame { r: mat_mul_f64(&r, &tip.rot), p: [p[0] + t[0], p[1] + t[1], p[2] + t[2]] };
 }
 
-/// The tip pose at `q` (allocates the frame buffer; use [`forward`] in loops).
+/// [`forward`] on `f64` with the sines and cosines of [`crate::kinematics::trig`] (within 1 ulp of
+/// libm's, which [`forward`] uses through num-dual): the same bits as the batch kernel
+/// [`crate::kinematics::batch`], and as [`tip_pose`] and [`frames`].
+#[inline]
+pub fn forward_f64(chain: &Chain, q: &[f64], frames: &mut [Frame<f64>]) {
+    forward_with_trig(chain, q, |k| crate::kinematics::trig::sin_cos(q[k]), frames);
+}
+
+/// The tip pose at `q`, by [`forward_f64`] (allocates the frame buffer; use [`forward_f64`] in
+/// loops).
 pub fn tip_pose(chain: &Chain, q: &[f64]) -> crate::Result<Frame<f64>> {
     chain.check_q(q)?;
     let mut frames = vec![Frame::default(); chain.dof() + 1];
-    forward(chain, q, &mut frames);
+    forward_f64(chain, q, &mut frames);
     Ok(frames[chain.dof()])
 }
 
-/// All frames at `q` (allocates).
+/// All frames at `q`, by [`forward_f64`] (allocates).
 pub fn frames(chain: &Chain, q: &[f64]) -> crate::Result<Vec<Frame<f64>>> {
     chain.check_q(q)?;
     let mut frames = vec![Frame::default(); chain.dof() + 1];
-    forward(chain, q, &mut frames);
+    forward_f64(chain, q, &mut frames);
     Ok(frames)
 }
 

@@ -7,3 +7,4 @@ pub mod chainrule;
 pub mod dynamics;
 pub mod forward;
 pub mod pose;
+pub mod trig;
