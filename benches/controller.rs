@@ -11,8 +11,10 @@
 //! p50, p99, p99.9 and max [µs] (criterion reports the median of batches, not the tail of single
 //! ticks), with the statuses and limits seen; then the same 100 000 ticks from a fresh start five
 //! times, keeping each tick's fastest time (the controller's own tail, without the machine's
-//! interrupts); and, first, a fixed workload timed the same way (the machine's own tail). The Panda reads `../shared/robots/panda.urdf` and is
-//! skipped, with a message, when it is absent.
+//! interrupts), and the same with `jacobian = reuse_unstaged` (a stale factor rebuilt whole at the
+//! next correction instead of refreshed in stages), side by side; and, first, a fixed workload
+//! timed the same way (the machine's own tail). The Panda reads `../shared/robots/panda.urdf` and
+//! is skipped, with a message, when it is absent.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -38,6 +40,11 @@ struct Loop {
 
 impl Loop {
     fn new(arm: Arm, obstacles: usize) -> Option<Loop> {
+        Loop::with_policy(arm, obstacles, JacobianPolicy::Reuse)
+    }
+
+    /// [`Loop::new`] with the Jacobian policy `jacobian` (a reuse policy).
+    fn with_policy(arm: Arm, obstacles: usize, jacobian: JacobianPolicy) -> Option<Loop> {
         let chain = arm.chain()?;
         let q0 = arm.q0();
         let n = chain.dof();
@@ -47,24 +54,27 @@ impl Loop {
         for (i, o) in list.into_iter().enumerate() {
             objective.push(1e-4, Box::new(o.for_obstacle(i))).unwrap();
         }
-        Some(Loop::around(chain, &q0, objective, poses, "box"))
+        Some(Loop::around(chain, &q0, objective, poses, "box", jacobian))
     }
 
     /// The loop of `chain` from `q0` along the circle of the arm benchmarks (6-D pose, Newton with
     /// Jacobian reuse and the quadratic warm start), with the obstacles at `poses` named
     /// `<prefix><i>`.
-    fn around(chain: elude::Chain, q0: &[f64], objective: Objective, poses: Vec<Pose>, prefix: &str) -> Loop {
+    fn around(
+        chain: elude::Chain,
+        q0: &[f64],
+        objective: Objective,
+        poses: Vec<Pose>,
+        prefix: &str,
+        jacobian: JacobianPolicy,
+    ) -> Loop {
         let (p0, r0) = common::tip(&chain, q0);
         let path = common::arm_path(&p0);
         let samples = path.samples(common::ARM_DT);
         let targets = (1..=samples)
             .map(|k| Target { position: path.position(k, common::ARM_DT), rotation: r0 })
             .collect();
-        let settings = Settings {
-            jacobian: JacobianPolicy::Reuse,
-            warm_start: WarmStart::Quadratic,
-            ..Settings::default()
-        };
+        let settings = Settings { jacobian, warm_start: WarmStart::Quadratic, ..Settings::default() };
         let problem = Problem { chain, task: Task::Pose, objective };
         let c = Controller::new(
             problem,
@@ -136,7 +146,7 @@ impl Loop {
             .ok()?;
             objective.push(1e-4, Box::new(term)).unwrap();
         }
-        Some(Loop::around(chain, &q0, objective, poses, "ball"))
+        Some(Loop::around(chain, &q0, objective, poses, "ball", JacobianPolicy::Reuse))
     }
 
     fn tick(&mut self) -> elude::control::Tick {
@@ -149,12 +159,15 @@ impl Loop {
     }
 }
 
-/// What a tick did, for [`split`]: 0 no correction, 1 chord steps only, 2 `J_e` rebuilt, 3 limited.
+/// What a tick did, for [`split`]: 0 no correction, 1 chord steps only, 2 `J_e` rebuilt, 3 limited,
+/// 4 a stage of a staged `J_e` refresh (besides chord steps or none).
 fn kind(t: &elude::control::Tick) -> usize {
     if t.limited.any() {
         3
     } else if t.report.jacobians > 0 {
         2
+    } else if t.report.refresh_stage > 0 {
+        4
     } else if t.report.iterations > 0 {
         1
     } else {
@@ -167,9 +180,13 @@ fn split(times: &[f64], kinds: &[usize]) {
     let of = |kind: usize| -> Vec<f64> {
         times.iter().zip(kinds).filter(|(_, k)| **k == kind).map(|(t, _)| *t).collect()
     };
-    for (name, mut v) in
-        [("plain", of(0)), ("chord steps", of(1)), ("J_e rebuilt", of(2)), ("limited", of(3))]
-    {
+    for (name, mut v) in [
+        ("plain", of(0)),
+        ("chord steps", of(1)),
+        ("J_e rebuilt", of(2)),
+        ("limited", of(3)),
+        ("refresh stage", of(4)),
+    ] {
         v.sort_by(f64::total_cmp);
         if !v.is_empty() {
             let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
@@ -265,6 +282,13 @@ fn controller(c: &mut Criterion) {
         bench_ticks(c, &id, &mut lp);
         tails(&format!("controller/{id}"), &mut lp, 100_000);
         intrinsic(&format!("controller/{id}"), || Loop::new(arm, 10).unwrap(), 100_000, 5);
+        // Side by side: a stale factor rebuilt whole at the next correction instead of in stages.
+        intrinsic(
+            &format!("controller/{id} (jacobian = reuse_unstaged)"),
+            || Loop::with_policy(arm, 10, JacobianPolicy::ReuseUnstaged).unwrap(),
+            100_000,
+            5,
+        );
     }
     // The whole body, side by side: closest-point constraints on the segment capsules, on the
     // collision capsules of panda_collision.urdf, and with self-collision on.

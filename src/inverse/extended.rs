@@ -406,7 +406,9 @@ impl Extended {
         }
     }
 
-    /// [`Extended::full`] by the chain rule.
+    /// [`Extended::full`] by the chain rule: [`Extended::second_order_task`], then
+    /// [`Extended::second_order_objective`], then the assembly of `J_e` with `N₀`
+    /// ([`Extended::assemble_full`]).
     pub fn full_chain(
         &mut self,
         problem: &Problem,
@@ -414,6 +416,14 @@ impl Extended {
         n0: &DMatrix<f64>,
         q: &[f64],
     ) -> Result<(), RankDeficient> {
+        self.second_order_task(problem, ctx, q);
+        self.second_order_objective(problem, ctx, q);
+        self.assemble_full(n0)
+    }
+
+    /// The task part of [`Extended::full_chain`] at `q`: the frames and their first and second
+    /// derivatives, the task block of `ε`, `∂ε_x/∂q` and `∂²ε_x/∂qᵢ∂q_k`.
+    pub fn second_order_task(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
         self.gram_state = None;
         let (n, m) = (self.n, self.m);
         let tip = self.chain_residual(problem, ctx, q);
@@ -453,6 +463,13 @@ impl Extended {
                 }
             }
         }
+    }
+
+    /// The objective part of [`Extended::full_chain`] at `q`, after [`Extended::second_order_task`]
+    /// at the same `q` (its frame derivatives are used): `φₑ`, `∇φₑ` and `∇²φₑ`.
+    pub fn second_order_objective(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) {
+        let n = self.n;
+        debug_assert!(self.kin_cached(&problem.chain, q));
         self.grad.fill(0.0);
         self.hess.fill(0.0);
         let tc =
@@ -502,6 +519,11 @@ impl Extended {
                 self.hess[i + n * k] = self.hess[k + n * i];
             }
         }
+    }
+
+    /// The assembly of `J_e` with `N₀` after [`Extended::second_order_task`] and
+    /// [`Extended::second_order_objective`] (the last part of [`Extended::full_chain`]).
+    pub fn assemble_full(&mut self, n0: &DMatrix<f64>) -> Result<(), RankDeficient> {
         self.assemble(n0, true)
     }
 

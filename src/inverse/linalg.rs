@@ -137,17 +137,15 @@ impl LuSolver {
         true
     }
 
-    /// `b ← a⁻¹ b` with the kept factor, through the explicit inverse (built by one solve with the
-    /// `n` columns of the identity the first time after a [`Self::factor`], then a matrix-vector
-    /// product): cheaper than two triangular
-    /// solves when one factor serves many right-hand sides, accurate to `cond(a)·ε` like the solve.
-    /// `false` (and `b` untouched) when there is no factor or a result is not finite.
-    pub fn solve_by_inverse(&mut self, b: &mut [f64]) -> bool {
-        let n = self.n;
+    /// Builds the explicit inverse of the kept factor now (else the first
+    /// [`Self::solve_by_inverse`] does); `false` when there is no factor or the inverse is not
+    /// finite.
+    pub fn prepare_inverse(&mut self) -> bool {
         if !self.factored {
             return false;
         }
         if !self.inverse_ready {
+            let n = self.n;
             let mut eye = std::mem::take(&mut self.inverse);
             eye.fill(0.0);
             for c in 0..n {
@@ -158,6 +156,19 @@ impl LuSolver {
                 return false;
             }
             self.inverse_ready = true;
+        }
+        true
+    }
+
+    /// `b ← a⁻¹ b` with the kept factor, through the explicit inverse (built by one solve with the
+    /// `n` columns of the identity the first time after a [`Self::factor`], then a matrix-vector
+    /// product): cheaper than two triangular
+    /// solves when one factor serves many right-hand sides, accurate to `cond(a)·ε` like the solve.
+    /// `false` (and `b` untouched) when there is no factor or a result is not finite.
+    pub fn solve_by_inverse(&mut self, b: &mut [f64]) -> bool {
+        let n = self.n;
+        if !self.prepare_inverse() {
+            return false;
         }
         self.rhs.fill(0.0);
         for (column, &bj) in self.inverse.chunks_exact(n).zip(b.iter()) {

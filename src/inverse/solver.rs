@@ -15,6 +15,14 @@
 //! sample continues with full Newton steps (`J_e` rebuilt at every further correction), so at most
 //! one chord step is taken per sample; a factor is kept for as long as its chord steps converge and
 //! contract `‖ε‖₂` by at least a factor 10 ([`CHORD_CONTRACTION`]).
+//! A factor whose chord step contracted less (but converged) is **refreshed in stages** over the
+//! next converged samples ([`REFRESH_STAGES`], chain-rule derivatives): `J_e` is evaluated at that
+//! sample's solution `q_r` one part per sample (the task's second derivatives; the objective's;
+//! the assembly with the current `N₀`, the LU factor and its inverse) in a second workspace, and
+//! replaces the kept factor when complete. Meanwhile chord steps use the old factor, and a chord
+//! step that fails still rebuilds `J_e` at once (which ends the staged refresh). So no sample pays
+//! for a whole `J_e` only because the factor aged: the cost is spread, and the worst case of a
+//! tick is bounded by one stage plus the sample's own corrections.
 //! The fixed point and the stopping test are the same, so a converged sample satisfies
 //! `‖ε‖₂ < ε_lim` exactly as with [`JacobianPolicy::EveryIteration`]; only the cost changes (most
 //! samples need one chord step and no `J_e` at all). [`Report::jacobians`] counts the `J_e`
@@ -59,9 +67,13 @@ pub enum JacobianPolicy {
     /// At every correction (eq. 18 as printed).
     #[default]
     EveryIteration,
-    /// Try a chord step with the last factor first, keep the factor while those steps converge
-    /// (module documentation).
+    /// Try a chord step with the last factor first, keep the factor while those steps converge,
+    /// refresh a stale factor in stages over the next samples (module documentation).
     Reuse,
+    /// As [`JacobianPolicy::Reuse`], but a stale factor is rebuilt whole at the next correction
+    /// (no staged refresh): fewer `J_e` evaluations when corrections are rare, a slower tick when
+    /// one is needed.
+    ReuseUnstaged,
 }
 
 impl JacobianPolicy {
@@ -70,6 +82,7 @@ impl JacobianPolicy {
         match self {
             JacobianPolicy::EveryIteration => "every_iteration",
             JacobianPolicy::Reuse => "reuse",
+            JacobianPolicy::ReuseUnstaged => "reuse_unstaged",
         }
     }
 }
@@ -227,6 +240,8 @@ pub struct Report {
     pub fallbacks: usize,
     /// `J_e` evaluations (one per correction unless [`JacobianPolicy::Reuse`]).
     pub jacobians: usize,
+    /// The stage of a staged `J_e` refresh this sample carried out (`1..=`[`REFRESH_STAGES`]), or 0.
+    pub refresh_stage: u8,
 }
 
 /// The solver: settings, the reference null-space basis `N₀` and a preallocated workspace.
@@ -251,6 +266,26 @@ pub struct Solver {
     /// The configuration of the last carry of `N₀` (`carried`: there was one).
     q_carry: Vec<f64>,
     carried: bool,
+    /// The staged refresh of a stale factor.
+    refresh: Refresh,
+}
+
+/// Samples a staged refresh of `J_e` takes, one stage each: the task's second derivatives, the
+/// objective's first and second derivatives, then the assembly with `N₀`, the LU factor and its
+/// inverse.
+pub const REFRESH_STAGES: u8 = 3;
+
+/// A `J_e` evaluated stage by stage at a stored sample (see the module documentation).
+#[derive(Debug)]
+struct Refresh {
+    /// The next stage, `1..=REFRESH_STAGES`; 0 when idle.
+    stage: u8,
+    ext: Extended,
+    lu: LuSolver,
+    q: Vec<f64>,
+    q_prev: Vec<f64>,
+    target: Target,
+    t: f64,
 }
 
 /// The outcome of a chord step.
@@ -299,6 +334,15 @@ impl Solver {
             converged: false,
             q_carry: vec![0.0; n],
             carried: false,
+            refresh: Refresh {
+                stage: 0,
+                ext: Extended::new(n, m),
+                lu: LuSolver::new(n),
+                q: vec![0.0; n],
+                q_prev: vec![0.0; n],
+                target: Target::at([0.0; 3]),
+                t: 0.0,
+            },
         };
         // The reference basis from the task Jacobian at the tip's own pose (zero error: there the
         // rows are the geometric Jacobian's, whatever the orientation of the tip).
@@ -354,6 +398,7 @@ impl Solver {
         self.refreshes += 1;
         // A new basis changes the optimality rows of J_e: an old factor no longer approximates it.
         self.lu_valid = false;
+        self.refresh.stage = 0;
         Ok(())
     }
 
@@ -377,6 +422,7 @@ impl Solver {
             status: Status::NonFinite,
             fallbacks: 0,
             jacobians: 0,
+            refresh_stage: 0,
         };
         if !target.is_finite() || q.iter().any(|v| !v.is_finite()) {
             return report;
@@ -385,7 +431,7 @@ impl Solver {
         // Iteration 0: carry N₀ to the warm start (with Jacobian reuse only when the joints moved by
         // more than CARRY_STEP since the last carry), then evaluate ε.
         self.ext.first_order(problem, &ctx, q);
-        let reuse = st.rule == Rule::Newton && st.jacobian == JacobianPolicy::Reuse;
+        let reuse = st.rule == Rule::Newton && st.jacobian != JacobianPolicy::EveryIteration;
         let moved =
             !reuse || !self.carried || q.iter().zip(&self.q_carry).any(|(a, b)| (a - b).abs() > CARRY_STEP);
         let carried = if moved {
@@ -412,7 +458,8 @@ impl Solver {
             report.status = Status::Singular;
             return report;
         }
-        let mut fresh = !self.lu_valid || self.lu_stale;
+        // A stale factor being refreshed in stages still serves chord steps until the refresh ends.
+        let mut fresh = !self.lu_valid || (self.lu_stale && self.refresh.stage == 0);
         report.initial_residual = self.ext.residual_norm();
         loop {
             let res = self.ext.residual_norm();
@@ -425,6 +472,9 @@ impl Solver {
                 report.status = Status::Converged;
                 self.converged_q.copy_from_slice(q);
                 self.converged = true;
+                if st.jacobian == JacobianPolicy::Reuse && report.jacobians == 0 {
+                    report.refresh_stage = self.advance_refresh(problem, &ctx, q);
+                }
                 return report;
             }
             if report.iterations >= st.n_max {
@@ -453,6 +503,7 @@ impl Solver {
                 let ratio = self.lu.factor(&self.ext.je);
                 self.lu_valid = matches!(ratio, Some(r) if r >= st.pivot_ratio_min);
                 self.lu_stale = false;
+                self.refresh.stage = 0;
                 self.lu_valid && self.lu.solve_factored(&mut self.dq)
             };
             // Within a sample, once J_e was rebuilt the remaining corrections are plain Newton steps
@@ -491,6 +542,43 @@ impl Solver {
             q.copy_from_slice(&self.q_try);
             report.iterations += 1;
         }
+    }
+
+    /// After a converged sample at `q` that evaluated no `J_e`: carries out the next stage of the
+    /// staged refresh, or starts one (at `q`, work from the next sample on) when the factor is
+    /// stale. Returns the stage carried out (0: none). With automatic derivatives (not split into
+    /// stages) a stale factor is rebuilt at the next correction instead.
+    fn advance_refresh(&mut self, problem: &Problem, ctx: &EvalContext<'_>, q: &[f64]) -> u8 {
+        let r = &mut self.refresh;
+        if r.stage == 0 {
+            if self.lu_stale && self.lu_valid && self.ext.derivatives() == Derivatives::ChainRule {
+                r.q.copy_from_slice(q);
+                r.q_prev.copy_from_slice(ctx.q_prev);
+                r.target = *ctx.target;
+                r.t = ctx.t;
+                r.stage = 1;
+            }
+            return 0;
+        }
+        let stage = r.stage;
+        let at = EvalContext { target: &r.target, q_prev: &r.q_prev, t: r.t };
+        match stage {
+            1 => r.ext.second_order_task(problem, &at, &r.q),
+            2 => r.ext.second_order_objective(problem, &at, &r.q),
+            _ => {
+                r.stage = 0;
+                let ok = r.ext.assemble_full(&self.n0).is_ok()
+                    && matches!(r.lu.factor(&r.ext.je), Some(p) if p >= self.settings.pivot_ratio_min)
+                    && r.lu.prepare_inverse();
+                if ok {
+                    std::mem::swap(&mut self.lu, &mut r.lu);
+                    self.lu_stale = false;
+                }
+                return stage;
+            }
+        }
+        r.stage += 1;
+        stage
     }
 
     /// The Newton estimate of the exact root next to a converged solution `q`:

@@ -27,7 +27,7 @@
 //! #   rpy on every knot or on none; held after the last knot; duration = the last time
 //! [solver]
 //! rule = "newton"                  # newton | inversion_free
-//! jacobian = "every_iteration"     # every_iteration | reuse (Newton's chord steps, see crate::inverse::solver)
+//! jacobian = "every_iteration"     # every_iteration | reuse | reuse_unstaged (Newton's chord steps, see crate::inverse::solver)
 //! warm_start = "previous"          # previous | linear | quadratic (extrapolated first iterate)
 //! [[objective]]
 //! kind = "min_displacement"        # min_displacement | posture | joint_limits | …
