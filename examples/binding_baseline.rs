@@ -19,7 +19,7 @@ use elude::avoidance::obstacle::motion::Pose;
 use elude::control::{Controller, ControllerSettings, LimitSettings};
 use elude::inverse::task::Target;
 use elude::kinematics::batch::{tip_transforms, tip_transforms_parallel};
-use elude::kinematics::forward::{Frame, forward};
+use elude::kinematics::forward::{Frame, forward_f64};
 use elude::scalar::{IDENTITY, axis_angle, mat_mul};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -32,6 +32,9 @@ const TICKS: usize = 5000;
 const REPS: usize = 7;
 /// Forward-kinematics calls per repetition.
 const FK_CALLS: usize = 200_000;
+/// Calls per repetition of the batch kernel (their median is the repetition's figure).
+const BATCH_CALLS: usize = 9;
+
 /// Configurations per batch.
 const BATCH: usize = 10_000;
 
@@ -89,7 +92,7 @@ fn main() -> Result<(), elude::Error> {
         for _ in 0..FK_CALLS {
             // What Robot.fk does in Rust: check q, forward kinematics into a kept buffer.
             chain.check_q(std::hint::black_box(&q))?;
-            forward(&chain, &q, &mut frames);
+            forward_f64(&chain, &q, &mut frames);
             std::hint::black_box(&frames[chain.dof()]);
         }
         fk_ns.push(start.elapsed().as_secs_f64() * 1e9 / FK_CALLS as f64);
@@ -102,13 +105,20 @@ fn main() -> Result<(), elude::Error> {
         .collect();
     let mut out = vec![0.0; 16 * BATCH];
     let (mut batch_ns, mut parallel_ns) = (Vec::with_capacity(reps), Vec::with_capacity(reps));
+    // Each repetition's figure is the median of BATCH_CALLS calls (as the Python side takes it).
+    let median_of = |f: &mut dyn FnMut() -> elude::Result<()>| -> elude::Result<f64> {
+        let mut t = Vec::with_capacity(BATCH_CALLS);
+        for _ in 0..BATCH_CALLS {
+            let start = Instant::now();
+            f()?;
+            t.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
+        }
+        Ok(median(t))
+    };
     for _ in 0..reps {
-        let start = Instant::now();
-        tip_transforms(&chain, std::hint::black_box(&qs), &mut out)?;
-        batch_ns.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
-        let start = Instant::now();
-        tip_transforms_parallel(&chain, std::hint::black_box(&qs), &mut out)?;
-        parallel_ns.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
+        batch_ns.push(median_of(&mut || tip_transforms(&chain, std::hint::black_box(&qs), &mut out))?);
+        parallel_ns
+            .push(median_of(&mut || tip_transforms_parallel(&chain, std::hint::black_box(&qs), &mut out))?);
         std::hint::black_box(&out);
     }
     let round = |v: &[f64]| v.iter().map(|v| (v * 10.0).round() / 10.0).collect::<Vec<_>>();

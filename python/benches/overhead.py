@@ -1,6 +1,6 @@
 """What a call through the Python bindings costs on top of the Rust call, measured side by side.
 
-Alternates, 7 times, one repetition of the Rust baseline (``examples/binding_baseline.rs``: the same
+Alternates, 11 times, one repetition of the Rust baseline (``examples/binding_baseline.rs``: the same
 scene and inputs, a separate process) with one repetition of the same calls through Python:
 
 * ``Controller.step``: the built-in 7-joint arm, pose task, a sphere whose pose is given every tick
@@ -10,8 +10,10 @@ scene and inputs, a separate process) with one repetition of the same calls thro
   Rust kernel alone on the same number of configurations (on one thread, and spread over threads as
   ``fk_batch`` does).
 
-Each figure is the median over the 7 repetitions of the mean time per call in a repetition (the
-spread is printed: the machine may be shared).
+Each figure is the median over the 11 repetitions of the mean time per call in a repetition (the
+spread is printed: the machine may be shared); a repetition's ``fk_batch`` figure is the median of
+9 calls, and the speed-up is the median of the repetitions' ratios (loop / batch). The overheads
+are also given between the fastest repetition of each side (the least disturbed cost of each).
 
     python python/benches/overhead.py [--json out.json]
 """
@@ -23,9 +25,13 @@ import pathlib
 import subprocess
 import time
 
-import numpy as np
+# numpy's OpenBLAS threads spin for a while after each matrix product (the inputs below are built
+# with `@`), taking a core from the timed calls on a 2-core machine: one BLAS thread.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import elude
+import numpy as np  # noqa: E402
+
+import elude  # noqa: E402
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 Q0 = np.array([0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0])
@@ -38,7 +44,7 @@ BALL = {
     ],
 }
 SOLVER = {"jacobian": "reuse", "warm_start": "quadratic"}
-TICKS, REPS, FK_CALLS, BATCH = 5000, 7, 200_000, 10_000
+TICKS, REPS, FK_CALLS, BATCH, BATCH_CALLS = 5000, 11, 200_000, 10_000, 9
 
 
 def axis_angle_z(a):
@@ -91,14 +97,19 @@ def batch():
     Q = np.random.default_rng(0).uniform(lower, upper, size=(BATCH, 7))
     loop, batched = [], []
     for _ in range(REPS):
-        start = time.perf_counter_ns()
-        T = robot.fk_batch(Q)
-        batched.append(time.perf_counter_ns() - start)
+        # One batch call lasts about a millisecond, the loop tens: the batch's figure of a
+        # repetition is the median of BATCH_CALLS calls, so that one preemption does not decide it.
+        calls = []
+        for _ in range(BATCH_CALLS):
+            start = time.perf_counter_ns()
+            T = robot.fk_batch(Q)
+            calls.append(time.perf_counter_ns() - start)
+        batched.append(float(np.median(calls)))
         start = time.perf_counter_ns()
         poses = [robot.fk(q) for q in Q]
         loop.append(time.perf_counter_ns() - start)
     assert all(np.array_equal(T[i, :3, 3], poses[i][0]) for i in range(0, BATCH, 997))
-    return float(np.median(batched)), float(np.median(loop))
+    return batched, loop
 
 
 def main():
@@ -129,7 +140,12 @@ def main():
     step_ns, fk_ns = float(np.median(step_reps)), float(np.median(fk_reps))
     overhead_step = float(np.median(np.array(step_reps) - np.array(rust_step)))
     overhead_fk = float(np.median(np.array(fk_reps) - np.array(rust_fk)))
-    batch_ns, loop_ns = batch()
+    # The fastest repetition of each side: the least disturbed cost of each.
+    fastest_step = min(step_reps) - min(rust_step)
+    fastest_fk = min(fk_reps) - min(rust_fk)
+    batch_reps, loop_reps = batch()
+    batch_ns, loop_ns = float(np.median(batch_reps)), float(np.median(loop_reps))
+    speedups = [lo / b for lo, b in zip(loop_reps, batch_reps)]
     figures = {
         "step_rust_ns": rust["step_ns"],
         "step_python_ns": step_ns,
@@ -137,9 +153,12 @@ def main():
         "fk_rust_ns": rust["fk_ns"],
         "fk_python_ns": fk_ns,
         "fk_overhead_ns": overhead_fk,
+        "step_overhead_fastest_ns": fastest_step,
+        "fk_overhead_fastest_ns": fastest_fk,
         "fk_batch_10000_ms": batch_ns / 1e6,
         "fk_loop_10000_ms": loop_ns / 1e6,
-        "batch_speedup": loop_ns / batch_ns,
+        "batch_speedup": float(np.median(speedups)),
+        "batch_speedup_reps": speedups,
         "batch_rust_one_thread_10000_ms": float(np.median(rust_batch)) * BATCH / 1e6,
         "batch_rust_parallel_10000_ms": float(np.median(rust_parallel)) * BATCH / 1e6,
         "step_rust_reps_ns": rust["step_ns_reps"],
@@ -152,6 +171,11 @@ def main():
     print(f"{'call':<34} {'Rust':>10} {'Python':>10} {'overhead':>10}")
     print(f"{'Controller.step (arm7 + sphere)':<34} {rust['step_ns'] / 1e3:>8.2f}µs {step_ns / 1e3:>8.2f}µs {overhead_step / 1e3:>8.2f}µs")
     print(f"{'Robot.fk':<34} {rust['fk_ns'] / 1e3:>8.2f}µs {fk_ns / 1e3:>8.2f}µs {overhead_fk / 1e3:>8.2f}µs")
+    print(
+        f"fastest repetitions: step {min(rust_step) / 1e3:.2f} / {min(step_reps) / 1e3:.2f} µs "
+        f"(overhead {fastest_step / 1e3:.2f} µs), fk {min(rust_fk) / 1e3:.3f} / {min(fk_reps) / 1e3:.3f} µs "
+        f"(overhead {fastest_fk / 1e3:.2f} µs)"
+    )
     print("per repetition [µs]:")
     print("  step Rust   " + " ".join(f"{v / 1e3:.2f}" for v in rust_step))
     print("  step Python " + " ".join(f"{v / 1e3:.2f}" for v in step_reps))
@@ -159,7 +183,8 @@ def main():
     print("  fk Python   " + " ".join(f"{v / 1e3:.3f}" for v in fk_reps))
     print(
         f"fk_batch of {BATCH}: {batch_ns / 1e6:.2f} ms; Python loop over fk: {loop_ns / 1e6:.2f} ms; "
-        f"batch {loop_ns / batch_ns:.1f}x faster"
+        f"batch {np.median(speedups):.1f}x faster (median of the repetitions' ratios; "
+        f"{min(speedups):.1f}-{max(speedups):.1f}x)"
     )
     print(
         f"  the Rust kernel alone on {BATCH}: {np.median(rust_batch) * BATCH / 1e6:.2f} ms on one thread, "

@@ -38,8 +38,6 @@ pub const PARALLEL_CHUNK: usize = 64 * LANES;
 /// more than it saves, and the batch runs on the calling thread.
 pub const PARALLEL_MIN: usize = 8 * PARALLEL_CHUNK;
 
-type Lanes = [f64; LANES];
-
 /// Joints whose sines and cosines are computed together (`GROUP × LANES` angles): two keep the
 /// polynomial chains overlapping without running out of vector registers.
 const GROUP: usize = 2;
@@ -123,57 +121,74 @@ fn all_finite(values: &[f64]) -> bool {
 }
 
 /// The transforms of the checked rows `qs` into `out`, by the widest vector instructions the CPU
-/// has: the kernel is compiled twice, for the baseline instruction set and for AVX2 (x86-64),
-/// and picked at run time. Both perform the same IEEE operations in the same order (Rust does not
-/// fuse multiplies and adds on its own), so the choice changes the speed, never a bit.
+/// has: the kernel is compiled for the baseline instruction set and, on x86-64, for AVX2 (4
+/// configurations per register) and AVX-512 (8 configurations at a time), and picked at run time.
+/// Every build performs the same IEEE operations on each configuration in the same order (Rust
+/// does not fuse multiplies and adds on its own), so the choice changes the speed, never a bit.
 fn rows(chain: &Chain, qs: &[f64], out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above.
-        #[allow(unsafe_code)]
-        unsafe {
-            return rows_avx2(chain, qs, out);
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, checked just above.
+            #[allow(unsafe_code)]
+            unsafe {
+                return rows_avx512(chain, qs, out);
+            }
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            #[allow(unsafe_code)]
+            unsafe {
+                return rows_avx2(chain, qs, out);
+            }
         }
     }
-    rows_portable(chain, qs, out);
+    rows_portable::<LANES, { GROUP * LANES }>(chain, qs, out);
 }
 
-/// [`rows_portable`] compiled with AVX2 enabled.
+/// [`rows_portable`] on [`LANES`] configurations at a time, compiled with AVX2 enabled.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn rows_avx2(chain: &Chain, qs: &[f64], out: &mut [f64]) {
-    rows_portable(chain, qs, out);
+    rows_portable::<LANES, { GROUP * LANES }>(chain, qs, out);
 }
 
-/// [`LANES`] rows at a time; a remainder of fewer rows goes through the same kernel padded with
+/// [`rows_portable`] on `2 × LANES` configurations at a time, compiled with AVX-512F enabled.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn rows_avx512(chain: &Chain, qs: &[f64], out: &mut [f64]) {
+    rows_portable::<{ 2 * LANES }, { GROUP * 2 * LANES }>(chain, qs, out);
+}
+
+/// `L` rows at a time; a remainder of fewer rows goes through the same kernel padded with
 /// zero angles (so that every row gets the same operations, whatever the batch size).
 #[inline(always)]
-fn rows_portable(chain: &Chain, qs: &[f64], out: &mut [f64]) {
+fn rows_portable<const L: usize, const G: usize>(chain: &Chain, qs: &[f64], out: &mut [f64]) {
     let n = chain.dof();
     let m = qs.len() / n;
-    let full = m / LANES * LANES;
-    let mut trig = vec![[[0.0; LANES]; 2]; n + GROUP];
-    for (q, t) in qs[..full * n].chunks_exact(LANES * n).zip(out[..16 * full].chunks_exact_mut(16 * LANES)) {
-        lanes(chain, q, &mut trig, t);
+    let full = m / L * L;
+    let mut trig = vec![[[0.0; L]; 2]; n + GROUP];
+    for (q, t) in qs[..full * n].chunks_exact(L * n).zip(out[..16 * full].chunks_exact_mut(16 * L)) {
+        lanes::<L, G>(chain, q, &mut trig, t);
     }
     let rest = m - full;
     if rest == 0 {
         return;
     }
-    let mut q = vec![0.0; LANES * n];
+    let mut q = vec![0.0; L * n];
     q[..rest * n].copy_from_slice(&qs[full * n..]);
-    let mut t = [0.0; 16 * LANES];
-    lanes(chain, &q, &mut trig, &mut t);
-    out[16 * full..].copy_from_slice(&t[..16 * rest]);
+    let mut t = [[0.0; 16]; L];
+    lanes::<L, G>(chain, &q, &mut trig, t.as_flattened_mut());
+    out[16 * full..].copy_from_slice(&t.as_flattened()[..16 * rest]);
 }
 
 /// `r · b` per lane for a constant `b` (the order of [`crate::scalar::mat_mul_f64`]).
 #[inline(always)]
-fn mul_const(r: &[[Lanes; 3]; 3], b: &Mat3<f64>) -> [[Lanes; 3]; 3] {
-    let mut out = [[[0.0; LANES]; 3]; 3];
+fn mul_const<const L: usize>(r: &[[[f64; L]; 3]; 3], b: &Mat3<f64>) -> [[[f64; L]; 3]; 3] {
+    let mut out = [[[0.0; L]; 3]; 3];
     for i in 0..3 {
         for j in 0..3 {
-            for l in 0..LANES {
+            for l in 0..L {
                 out[i][j][l] = r[i][0][l] * b[0][j] + r[i][1][l] * b[1][j] + r[i][2][l] * b[2][j];
             }
         }
@@ -183,46 +198,52 @@ fn mul_const(r: &[[Lanes; 3]; 3], b: &Mat3<f64>) -> [[Lanes; 3]; 3] {
 
 /// `p + r · t` per lane (the order of [`crate::scalar::mat_vec`] then the sum).
 #[inline(always)]
-fn advance(p: &mut [Lanes; 3], r: &[[Lanes; 3]; 3], t: &[f64; 3]) {
+fn advance<const L: usize>(p: &mut [[f64; L]; 3], r: &[[[f64; L]; 3]; 3], t: &[f64; 3]) {
     for i in 0..3 {
-        for l in 0..LANES {
+        for l in 0..L {
             p[i][l] += r[i][0][l] * t[0] + r[i][1][l] * t[1] + r[i][2][l] * t[2];
         }
     }
 }
 
-/// [`LANES`] configurations (`q`: `LANES × n`) into `out` (`LANES × 16`); `trig` (`n + 1`
+/// `L` configurations (`q`: `L × n`) into `out` (`L × 16`); `trig` (`n + 1`
 /// entries) is scratch for the sines and cosines.
 #[inline(always)]
-fn lanes(chain: &Chain, q: &[f64], trig: &mut [[Lanes; 2]], out: &mut [f64]) {
+fn lanes<const L: usize, const G: usize>(
+    chain: &Chain,
+    q: &[f64],
+    trig: &mut [[[f64; L]; 2]],
+    out: &mut [f64],
+) {
+    const { assert!(G == GROUP * L) };
     let n = chain.dof();
     // Every joint's sine and cosine first, GROUP joints at a time: independent of the frames, so the
     // polynomial chains of several joints overlap in the pipeline.
     for k in (0..n).step_by(GROUP) {
-        let x: [f64; GROUP * LANES] = std::array::from_fn(|i| {
-            let (j, l) = (k + i / LANES, i % LANES);
+        let x: [f64; G] = std::array::from_fn(|i| {
+            let (j, l) = (k + i / L, i % L);
             if j < n { q[l * n + j] } else { 0.0 }
         });
         let (s, c) = super::trig::sin_cos_lanes(&x);
         for h in 0..GROUP {
-            trig[k + h][0].copy_from_slice(&s[h * LANES..(h + 1) * LANES]);
-            trig[k + h][1].copy_from_slice(&c[h * LANES..(h + 1) * LANES]);
+            trig[k + h][0].copy_from_slice(&s[h * L..(h + 1) * L]);
+            trig[k + h][1].copy_from_slice(&c[h * L..(h + 1) * L]);
         }
     }
-    let mut r = [[[0.0; LANES]; 3]; 3];
+    let mut r = [[[0.0; L]; 3]; 3];
     for (i, row) in r.iter_mut().enumerate() {
-        row[i] = [1.0; LANES];
+        row[i] = [1.0; L];
     }
-    let mut p = [[0.0; LANES]; 3];
+    let mut p = [[0.0; L]; 3];
     for (k, seg) in chain.segments().iter().enumerate() {
         advance(&mut p, &r, &seg.placement.trans);
         if !seg.rot_identity {
             r = mul_const(&r, &seg.placement.rot);
         }
-        let qk: Lanes = std::array::from_fn(|l| q[l * n + k]);
+        let qk: [f64; L] = std::array::from_fn(|l| q[l * n + k]);
         if seg.prismatic {
             for i in 0..3 {
-                for l in 0..LANES {
+                for l in 0..L {
                     let a = r[i][0][l] * seg.axis[0] + r[i][1][l] * seg.axis[1] + r[i][2][l] * seg.axis[2];
                     p[i][l] += qk[l] * a;
                 }
@@ -232,15 +253,15 @@ fn lanes(chain: &Chain, q: &[f64], trig: &mut [[Lanes; 2]], out: &mut [f64]) {
         let [s, c] = trig[k];
         if let Some((a, b, sign)) = seg.principal {
             for row in r.iter_mut() {
-                for l in 0..LANES {
+                for l in 0..L {
                     let (ra, rb, sl) = (row[a][l], row[b][l], s[l] * sign);
                     row[a][l] = ra * c[l] + rb * sl;
                     row[b][l] = rb * c[l] - ra * sl;
                 }
             }
         } else {
-            let mut next = [[[0.0; LANES]; 3]; 3];
-            for l in 0..LANES {
+            let mut next = [[[0.0; L]; 3]; 3];
+            for l in 0..L {
                 let m = axis_angle_sc(&seg.axis, s[l], c[l]);
                 for i in 0..3 {
                     for j in 0..3 {
@@ -255,7 +276,7 @@ fn lanes(chain: &Chain, q: &[f64], trig: &mut [[Lanes; 2]], out: &mut [f64]) {
     let t = tip.trans;
     let mut pt = p;
     for i in 0..3 {
-        for l in 0..LANES {
+        for l in 0..L {
             pt[i][l] = p[i][l] + (r[i][0][l] * t[0] + r[i][1][l] * t[1] + r[i][2][l] * t[2]);
         }
     }

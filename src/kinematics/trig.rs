@@ -4,19 +4,23 @@
 //! Angles in radians. For `x = j·π/2 + r` with `j = round(x · 2/π)` and `|r| ≤ π/4`:
 //!
 //! ```text
-//! r        = ((x − j·C₁) − j·C₂) − j·C₃        (Cody–Waite: C₁ + C₂ + C₃ = π/2 to 119 bits;
+//! r = rₕ + rₗ = ((x − j·C₁) − j·C₂) − j·C₃    (Cody–Waite: C₁ + C₂ + C₃ = π/2 to 119 bits;
 //!                                              C₁, C₂ have 33 significant bits, so j·C₁ and
-//!                                              j·C₂ are exact for |j| < 2²⁰)
-//! sin r    = r + r³·S(r²)                       S: Taylor series of (sin r − r)/r³ to r¹⁸
-//! cos r    = (1 − r²/2) + r⁴·C(r²)              C: Taylor series of (cos r − 1 + r²/2)/r⁴ to r¹⁶,
-//!                                              the rounding of 1 − r²/2 carried separately
+//!                                              j·C₂ are exact for |j| < 2²⁰; rₗ carries the
+//!                                              rounding of rₕ and the C₃ part)
+//! sin r ≈ rₕ + (rₗ(1 − rₕ²/2) + rₕ³·S(rₕ²))    S ≈ (sin r − r)/r³, degree 6 in r²
+//! cos r ≈ (1 − rₕ²/2) − rₕrₗ + rₕ⁴·C(rₕ²)      C ≈ (cos r − 1 + r²/2)/r⁴, degree 5 in r²; the
+//!                                              rounding of 1 − rₕ²/2 carried separately
 //! (sin x, cos x) = (sin r, cos r), (cos r, −sin r), (−sin r, −cos r), (−cos r, sin r)  for j mod 4
 //! ```
 //!
-//! The truncated terms are below `(π/4)²¹/21! ≈ 1e-22` (sine) and `(π/4)²²/22! ≈ 6e-24` (cosine);
-//! the results are within 1 ulp of libm's (`tests/trig.rs` checks it over seeded samples of
-//! `[−2π, 2π]` and `[−10⁵, 10⁵]`). Angles with `|x| ≥` [`REDUCED_MAX`] (where `j·C₁` stops being
-//! exact) and non-finite angles go to libm's `sin_cos`, one lane at a time.
+//! `S` and `C` are the Taylor series (to `r²⁶`, exact rationals) economised on `|r| ≤ π/4`: their
+//! top Chebyshev terms dropped while the dropped terms sum below 2e-17 (`S`, a relative error below
+//! 1.4e-17 of `sin r`) and 2.6e-17 (`C`, the same for `cos r`), then rounded to `f64`. The results
+//! are within 1 ulp of libm's, about 97 % of them equal (`tests/trig.rs` checks the 1 ulp over
+//! seeded samples up to `|x| = 10⁵`, subnormals and the quadrant boundaries). Angles with
+//! `|x| ≥` [`REDUCED_MAX`] (where `j·C₁` stops being exact) and non-finite angles go to libm's
+//! `sin_cos`, one lane at a time.
 
 /// Largest `|x|` \[rad\] reduced here: `2¹⁹ · π/2`, so that `|j| ≤ 2¹⁹ + 1 < 2²⁰`.
 pub const REDUCED_MAX: f64 = 823_549.6654336213;
@@ -27,29 +31,27 @@ const C3: f64 = 2.0222662487959506e-21;
 /// `1.5 · 2⁵²`: adding and subtracting it rounds a number below 2⁵¹ to the nearest integer.
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
 
-/// `(−1)ᵏ/(2k+3)!` for `k = 0 … 8`: `(sin r − r)/r³ = S(r²)`.
-const SIN: [f64; 9] = [
+/// `S(z) ≈ (sin r − r)/r³`, `z = r²`: the Taylor series to `z¹³` economised on `[0, (π/4)²]`
+/// (Chebyshev terms dropped while their sum stays below 2e-17), degree 6.
+const SIN: [f64; 7] = [
     -0.16666666666666666,
-    0.008333333333333333,
-    -0.0001984126984126984,
-    2.7557319223985893e-06,
-    -2.505210838544172e-08,
-    1.6059043836821613e-10,
-    -7.647163731819816e-13,
-    2.8114572543455206e-15,
-    -8.22063524662433e-18,
+    0.008333333333333331,
+    -0.00019841269841265065,
+    2.7557319219339963e-06,
+    -2.5052106232697e-08,
+    1.6058531654927026e-10,
+    -7.586699059819358e-13,
 ];
 
-/// `(−1)ᵏ/(2k+4)!` for `k = 0 … 7`: `(cos r − 1 + r²/2)/r⁴ = C(r²)`.
-const COS: [f64; 8] = [
+/// `C(z) ≈ (cos r − 1 + r²/2)/r⁴`, `z = r²`: the Taylor series to `z¹³` economised the same way
+/// (dropped terms below 2.6e-17), degree 5.
+const COS: [f64; 6] = [
     0.041666666666666664,
-    -0.001388888888888889,
-    2.48015873015873e-05,
-    -2.755731922398589e-07,
-    2.08767569878681e-09,
-    -1.1470745597729725e-11,
-    4.779477332387385e-14,
-    -1.5619206968586225e-16,
+    -0.0013888888888887398,
+    2.4801587298766363e-05,
+    -2.7557317272036996e-07,
+    2.087614632531677e-09,
+    -1.1382636115964061e-11,
 ];
 
 /// `(sin x, cos x)` of one angle, by the same operations as each lane of [`sin_cos_lanes`] (so the
@@ -80,15 +82,15 @@ pub fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
         let rl = ((t - rh) - jr * C2) - jr * C3;
         let r = rh;
         let z = r * r;
-        let mut ps = SIN[8];
-        for k in (0..8).rev() {
+        let mut ps = SIN[6];
+        for k in (0..6).rev() {
             ps = ps * z + SIN[k];
         }
         let hz = 0.5 * z;
         // sin(rh + rl) ≈ sin rh + rl·(1 − rh²/2); cos(rh + rl) ≈ cos rh − rl·rh.
         let sr = r + ((rl - hz * rl) + r * z * ps);
-        let mut pc = COS[7];
-        for k in (0..7).rev() {
+        let mut pc = COS[5];
+        for k in (0..5).rev() {
             pc = pc * z + COS[k];
         }
         let w = 1.0 - hz;
