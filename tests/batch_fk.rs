@@ -1,13 +1,14 @@
 //! The batch forward kinematics equals the single one (`tip_pose`) bit for bit, on every built-in
 //! robot and on the shared real-world URDFs (skipped when absent), for batch sizes with and without
-//! a remainder of the lane count, on one thread and spread over threads; both agree with the generic
-//! kernel on libm's sine and cosine to rounding; and it refuses malformed input.
+//! a remainder of the lane count, by the portable build and the one the CPU gets, on one thread and
+//! spread over threads; both agree with the generic kernel on libm's sine and cosine to rounding;
+//! and it refuses malformed input.
 
 mod common;
 
 use elude::Chain;
 use elude::kinematics::batch::{
-    LANES, PARALLEL_CHUNK, PARALLEL_MIN, tip_transforms, tip_transforms_parallel,
+    LANES, PARALLEL_CHUNK, PARALLEL_MIN, tip_transforms, tip_transforms_parallel, tip_transforms_portable,
 };
 use elude::kinematics::forward::tip_pose;
 
@@ -37,6 +38,15 @@ fn check(chain: &Chain, seed: u64) {
         }
         let mut out = vec![f64::NAN; 16 * m];
         tip_transforms(chain, &qs, &mut out).unwrap();
+        // The portable build (4 lanes, whatever the CPU): the same bits as the one chosen at run
+        // time (AVX-512 on 8 lanes or AVX2 on 4 where the CPU has them).
+        let mut portable = vec![f64::NAN; 16 * m];
+        tip_transforms_portable(chain, &qs, &mut portable).unwrap();
+        assert!(
+            out.iter().zip(&portable).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{}: {m} rows, portable build",
+            chain.name()
+        );
         // Spread over threads (from PARALLEL_MIN rows on): the same bits.
         let mut parallel = vec![f64::NAN; 16 * m];
         tip_transforms_parallel(chain, &qs, &mut parallel).unwrap();

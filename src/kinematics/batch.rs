@@ -93,6 +93,16 @@ pub fn tip_transforms_parallel(chain: &Chain, qs: &[f64], out: &mut [f64]) -> Re
     Ok(())
 }
 
+/// [`tip_transforms`] by the portable build of the kernel ([`LANES`] configurations at a time, no
+/// run-time choice of instructions): the reference the vector builds are tested against (the same
+/// bits).
+pub fn tip_transforms_portable(chain: &Chain, qs: &[f64], out: &mut [f64]) -> Result<()> {
+    check_sizes(chain, qs, out)?;
+    check_finite("q", qs)?;
+    rows_portable::<LANES, { GROUP * LANES }>(chain, qs, out);
+    Ok(())
+}
+
 /// `(n, m)` after checking that `qs` holds whole rows and `out` 16 numbers per row.
 fn check_sizes(chain: &Chain, qs: &[f64], out: &[f64]) -> Result<(usize, usize)> {
     let n = chain.dof();
