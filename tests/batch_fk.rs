@@ -14,6 +14,11 @@ use elude::kinematics::forward::tip_pose;
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/robots");
 
+/// Whether two results hold the same bits.
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 fn check(chain: &Chain, seed: u64) {
     let n = chain.dof();
     let mut rng = common::rng(seed);
@@ -42,19 +47,11 @@ fn check(chain: &Chain, seed: u64) {
         // time (AVX-512 on 8 lanes or AVX2 on 4 where the CPU has them).
         let mut portable = vec![f64::NAN; 16 * m];
         tip_transforms_portable(chain, &qs, &mut portable).unwrap();
-        assert!(
-            out.iter().zip(&portable).all(|(a, b)| a.to_bits() == b.to_bits()),
-            "{}: {m} rows, portable build",
-            chain.name()
-        );
+        assert!(same_bits(&out, &portable), "{}: {m} rows, portable build", chain.name());
         // Spread over threads (from PARALLEL_MIN rows on): the same bits.
         let mut parallel = vec![f64::NAN; 16 * m];
         tip_transforms_parallel(chain, &qs, &mut parallel).unwrap();
-        assert!(
-            out.iter().zip(&parallel).all(|(a, b)| a.to_bits() == b.to_bits()),
-            "{}: {m} rows",
-            chain.name()
-        );
+        assert!(same_bits(&out, &parallel), "{}: {m} rows, spread over threads", chain.name());
         for (row, t) in qs.chunks_exact(n).zip(out.chunks_exact(16)) {
             let f = tip_pose(chain, row).unwrap();
             for i in 0..3 {

@@ -13,8 +13,9 @@
 //! `p' = p + R·t_k`, `R' = R·R_k`, then the joint's rotation or translation, and the tip
 //! placement), so the results are bit-identical to [`super::forward::tip_pose`]; only the
 //! bookkeeping differs (no per-joint frames are stored). On x86-64 the kernel is also compiled for
-//! AVX2 and chosen at run time when the CPU has it (the same bits, about twice the speed of the
-//! baseline SSE2 build on a 7-joint arm).
+//! AVX2 and for AVX-512 (`2 × LANES` configurations at a time), one chosen at run time by what the
+//! CPU has (the same bits; on a 7-joint arm the AVX2 build runs about twice as fast as the baseline
+//! SSE2 one, the AVX-512 build about 1.3× the AVX2 one).
 //!
 //! [`tip_transforms_parallel`] spreads large batches over rayon's threads in chunks of
 //! [`PARALLEL_CHUNK`] rows; each row still goes through the same kernel, so the results are the same
@@ -216,8 +217,8 @@ fn advance<const L: usize>(p: &mut [[f64; L]; 3], r: &[[[f64; L]; 3]; 3], t: &[f
     }
 }
 
-/// `L` configurations (`q`: `L × n`) into `out` (`L × 16`); `trig` (`n + 1`
-/// entries) is scratch for the sines and cosines.
+/// `L` configurations (`q`: `L × n`) into `out` (`L × 16`); `trig` (`n + GROUP` entries) is
+/// scratch for the sines and cosines.
 #[inline(always)]
 fn lanes<const L: usize, const G: usize>(
     chain: &Chain,
@@ -250,12 +251,11 @@ fn lanes<const L: usize, const G: usize>(
         if !seg.rot_identity {
             r = mul_const(&r, &seg.placement.rot);
         }
-        let qk: [f64; L] = std::array::from_fn(|l| q[l * n + k]);
         if seg.prismatic {
             for i in 0..3 {
                 for l in 0..L {
                     let a = r[i][0][l] * seg.axis[0] + r[i][1][l] * seg.axis[1] + r[i][2][l] * seg.axis[2];
-                    p[i][l] += qk[l] * a;
+                    p[i][l] += q[l * n + k] * a;
                 }
             }
             continue;
