@@ -5,7 +5,6 @@
 //! `cargo run --release --example sample_cost -- s61_euclid_limited avoid [repeats]`
 //! `cargo run --release --example sample_cost -- path/to/file.toml [variant] [repeats]`
 
-use elude::control::tracker::Tracker;
 use elude::runs::scenario::ScenarioFile;
 
 fn main() -> anyhow::Result<()> {
@@ -23,8 +22,7 @@ fn main() -> anyhow::Result<()> {
     let (mut corrected, mut initial) = (0usize, Vec::new());
     for _ in 0..repeats {
         let built = scenario.build()?;
-        let mut t =
-            Tracker::new(built.problem, built.settings, built.path, built.dt, &built.q0, built.rotation)?;
+        let mut t = built.tracker()?;
         while let Some(s) = t.step() {
             samples += 1;
             if let Some(r) = s.report {

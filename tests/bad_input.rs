@@ -16,6 +16,16 @@ fn problem() -> Problem {
     }
 }
 
+/// The planar 4R has no velocity limits: its tracker runs the paper's unlimited method.
+fn tracker(path: Path, q0: &[f64]) -> elude::Result<Tracker> {
+    let settings = elude::control::ControllerSettings::new(
+        Settings::default(),
+        elude::control::LimitSettings::unenforced(),
+        1e-3,
+    );
+    Tracker::with_settings(problem(), settings, path, q0, None)
+}
+
 const QA: [f64; 4] = [0.0, -0.2, -0.20731050549194796, 1.8761866106178868];
 
 #[test]
@@ -38,7 +48,7 @@ fn nan_or_infinite_target_is_a_status() {
 #[test]
 fn unreachable_target_is_a_status_with_finite_q() {
     let path = Path::Fixed { point: [3.0, 1.0, 0.0], duration: 0.05 };
-    let traj = Tracker::new(problem(), Settings::default(), path, 1e-3, &QA, None).unwrap().run();
+    let traj = tracker(path, &QA).unwrap().run();
     for s in &traj.samples[1..] {
         let r = s.report.unwrap();
         assert_ne!(r.status, Status::Converged);
@@ -58,10 +68,21 @@ fn stretched_singular_start_is_a_status() {
         decel: 0.25,
         orientation: None,
     };
-    let traj = Tracker::new(problem(), Settings::default(), path, 1e-3, &q0, None).unwrap().run();
+    let traj = tracker(path, &q0).unwrap().run();
     let r = traj.samples[1].report.unwrap();
     assert_eq!(r.status, Status::Singular);
     assert!(traj.q.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn a_robot_without_velocity_limits_is_refused_when_limits_are_enforced() {
+    let path = Path::Fixed { point: [1.0, 0.5, 0.0], duration: 0.01 };
+    let e =
+        Tracker::new(problem(), Settings::default(), path.clone(), 1e-3, &QA, None).unwrap_err().to_string();
+    assert!(e.contains("no velocity limit for joint1") && e.contains("unbounded_velocity"), "{e}");
+    let ok = elude::control::LimitSettings { unbounded_velocity: true, ..Default::default() };
+    let settings = elude::control::ControllerSettings::new(Settings::default(), ok, 1e-3);
+    assert!(Tracker::with_settings(problem(), settings, path, &QA, None).is_ok());
 }
 
 #[test]

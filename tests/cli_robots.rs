@@ -54,6 +54,8 @@ fn tip_for(file: &Path) -> Option<&'static str> {
         "panda" | "panda_collision" => Some("panda_hand_tcp"),
         "ur5" => Some("tool0"),
         "kinova_j2s6s200" => Some("j2s6s200_end_effector"),
+        // A tree: the serial chain from the root through the torso to the left hand.
+        "dual_panda_torso" => Some("left_panda_hand_tcp"),
         _ => None,
     }
 }

@@ -185,13 +185,23 @@ fn a_non_finite_target_is_refused_and_the_last_one_kept() {
     bad.position[1] = f64::NAN;
     let t = r.tick(&bad);
     assert!(t.faults.target_refused);
-    assert_eq!(t.status, Status::Converged);
+    assert_eq!(t.status, Status::TargetRefused, "the status names the refused target");
     for (a, b) in r.c.q().iter().zip(&q) {
         assert!((a - b).abs() < 1e-6);
     }
     let mut skew = good;
     skew.rotation[1][1] = 0.5;
     assert!(r.tick(&skew).faults.target_refused);
+    // A mirrored frame (one axis flipped, det = −1) is orthonormal but not a rotation.
+    let mut mirrored = good;
+    for row in mirrored.rotation.iter_mut() {
+        row[2] = -row[2];
+    }
+    let t = r.tick(&mirrored);
+    assert!(t.faults.target_refused && t.status == Status::TargetRefused, "{t:?}");
+    for (a, b) in r.c.q().iter().zip(&q) {
+        assert!((a - b).abs() < 1e-6, "the last valid target is kept");
+    }
 }
 
 /// The target's twist, when the loop gives it, predicts the first iterate: with the previous-solution

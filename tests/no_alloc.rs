@@ -49,23 +49,15 @@ static GLOBAL: Counting = Counting;
 fn allocations_per_run(name: &str, variant: &str) -> (usize, usize) {
     let file = elude::runs::suite::builtin(name).unwrap();
     let built = file.resolve(Some(variant)).unwrap().build().unwrap();
+    let mut built = built;
     let monitor = built.scene.monitor(&built.problem.chain).unwrap();
-    let mut t = elude::control::tracker::Tracker::new(
-        built.problem,
-        built.settings,
-        built.path,
-        built.dt,
-        &built.q0,
-        built.rotation,
-    )
-    .unwrap()
-    .with_limits(&built.limits)
-    .unwrap();
+    let self_monitor = built.self_monitor.take();
+    let mut t = built.tracker().unwrap();
     let mut monitors: Vec<Box<dyn elude::avoidance::monitor::Monitor>> = vec![];
     if let Some(m) = monitor {
         monitors.push(Box::new(m));
     }
-    if let Some(m) = built.self_monitor {
+    if let Some(m) = self_monitor {
         monitors.push(Box::new(m));
     }
     if !monitors.is_empty() {

@@ -12,6 +12,8 @@ builtin = "planar_4r"
 link_radius = 0.05
 [task]
 kind = "planar"
+[limits]
+unbounded_velocity = true
 [path]
 kind = "line"
 from = [1.5, 0.2]

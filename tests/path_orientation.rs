@@ -353,6 +353,8 @@ q0 = [0.0, 0.3, 0.8682793757156588, 1.6465052572677625]
 builtin = "planar_4r"
 [task]
 kind = "planar"
+[limits]
+unbounded_velocity = true
 "#;
     let text = format!(
         "{planar}\n[path]\nkind = \"poses\"\npoints = [{{ t = 0.0, xyz = [0.7, 0.77] }}, {{ t = 0.5, xyz = [0.72, 0.75] }}]\n"

@@ -149,6 +149,8 @@ q0 = [0.0, 0.3, 0.8682793757156588, 1.6465052572677625]
 builtin = "planar_4r"
 [task]
 kind = "planar"
+[limits]
+unbounded_velocity = true
 [path]
 kind = "fixed"
 point = [0.7, 0.7683098861837907]

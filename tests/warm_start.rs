@@ -94,18 +94,15 @@ fn quadratic_warm_start_lands_within_tolerance_at_most_samples() {
 /// linear extrapolation (`O(Δt²)`, ~2e-6) and again to the quadratic one (`O(Δt³)`, ~1e-8).
 #[test]
 fn each_extrapolation_order_lowers_the_first_residual_tenfold() {
-    use elude::control::tracker::Tracker;
     use elude::inverse::solver::WarmStart;
     for name in ["s61_euclid_limited", "s63_cyclic_free"] {
         let medians: Vec<f64> = [WarmStart::Previous, WarmStart::Linear, WarmStart::Quadratic]
             .into_iter()
             .map(|warm_start| {
                 let b = suite::builtin(name).unwrap().resolve(None).unwrap().build().unwrap();
-                let settings = Settings { warm_start, ..b.settings };
-                let mut t = Tracker::new(b.problem, settings, b.path, b.dt, &b.q0, b.rotation)
-                    .unwrap()
-                    .with_limits(&b.limits)
-                    .unwrap();
+                let mut b = b;
+                b.settings = Settings { warm_start, ..b.settings };
+                let mut t = b.tracker().unwrap();
                 let mut r = Vec::new();
                 while let Some(s) = t.step() {
                     let rep = s.report.unwrap();

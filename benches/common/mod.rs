@@ -35,10 +35,7 @@ pub type Build = Box<dyn Fn() -> Tracker>;
 pub fn scenario(name: &str, variant: &str) -> Tracker {
     let file = suite::builtin(name).unwrap();
     let built = file.resolve(Some(variant)).unwrap().build().unwrap();
-    Tracker::new(built.problem, built.settings, built.path, built.dt, &built.q0, built.rotation)
-        .unwrap()
-        .with_limits(&built.limits)
-        .unwrap()
+    built.tracker().unwrap()
 }
 
 /// Times `iters` consecutive samples of `tracker`, rebuilding it (untimed) when its path ends.

@@ -99,7 +99,7 @@ fn yes() -> bool {
 ///   pairs never checked)). With it, the arm's non-adjacent bodies are kept apart, except the
 ///   pairs the robot's SRDF (``Robot.from_urdf(..., srdf=...)``) or ``disabled`` exclude; each
 ///   ``Output`` then reports ``self_clearance`` and ``self_pair``.
-/// * ``q0``: the start configuration, shape ``(n,)`` (default: zeros).
+/// * ``q0``: the start configuration, shape ``(n,)``, within the joint ranges (required).
 ///
 /// Raises ``ValueError`` for an unknown key or kind (the message lists the valid ones), a wrong
 /// length, a non-finite value or a robot link without a collision radius when obstacles are given.
@@ -134,6 +134,7 @@ pub struct Controller {
 pub struct Output {
     q: Vec<f64>,
     qd: Vec<f64>,
+    qdd: Vec<f64>,
     /// The tick's outcome.
     #[pyo3(get)]
     status: &'static str,
@@ -181,6 +182,12 @@ impl Output {
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.qd)
+    }
+
+    /// The command's acceleration by backward differences, shape (n,) [rad/s²].
+    #[getter]
+    fn qdd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.qdd)
     }
 
     /// The limits that acted (empty when none).
@@ -294,7 +301,13 @@ impl Controller {
             };
             let q0 = match q0 {
                 Some(q) => vector(q, "q0", n)?,
-                None => vec![0.0; n],
+                None => {
+                    return Err(value_error(format!(
+                        "q0: required: the start configuration, shape ({n},), within the joint ranges \
+                         (a scenario file's start rule, q0 or the IK of the path's first point, needs a path: \
+                         use elude.Scenario)"
+                    )));
+                }
             };
             chain.check_q(&q0).map_err(|e| to_py(e.within("q0")))?;
             let mut objective_terms = Objective::new();
@@ -410,9 +423,9 @@ impl Controller {
     /// ``(position, rotation)`` pair, measured now. Returns the ``Output``; the command is
     /// ``output.q``.
     ///
-    /// A wrong shape raises ``ValueError``. A non-finite target (or a rotation that is not
-    /// orthonormal) is refused by the controller: it keeps the last valid target and reports the
-    /// fault ``target_refused``; the command still respects the limits.
+    /// A wrong shape, a non-finite target, or a rotation that is not a proper rotation (not
+    /// orthonormal, or mirrored with det −1) raises ``ValueError`` and leaves the controller
+    /// unchanged (no tick is taken).
     #[pyo3(signature = (position, rotation=None, obstacle_poses=None))]
     fn step(
         &mut self,
@@ -428,9 +441,24 @@ impl Controller {
                 return Err(to_py(elude::Error::Dimension { what: "position", expected: 3, got: len }));
             }
             let position = [p[0], p[1], if len == 3 { p[2] } else { 0.0 }];
-            if let Some(r) = rotation {
-                self.rotation = rows3(&floats(r, "rotation")?, "rotation")?;
+            let rotation = match rotation {
+                Some(r) => rows3(&floats(r, "rotation")?, "rotation")?,
+                None => self.rotation,
+            };
+            let target = Target { position, rotation };
+            if !target.is_finite() {
+                return Err(value_error(format!(
+                    "target: position {position:?} / rotation {rotation:?}: expected finite values \
+                     (the controller is left unchanged)"
+                )));
             }
+            if !elude::inverse::task::proper_rotation(&rotation) {
+                return Err(value_error(format!(
+                    "rotation {rotation:?}: expected a proper rotation (orthonormal, det = +1; a mirrored \
+                     frame is refused; the controller is left unchanged)"
+                )));
+            }
+            self.rotation = rotation;
             if let Some(poses) = obstacle_poses {
                 if let Ok(d) = poses.cast::<PyDict>() {
                     for (k, v) in d.iter() {
@@ -459,11 +487,12 @@ impl Controller {
                     }
                 }
             }
-            let tick = inner_mut(&mut self.inner).step(&Target { position, rotation: self.rotation });
+            let tick = inner_mut(&mut self.inner).step(&target);
             self.raise_term_errors()?;
             Ok(Output {
                 q: inner_mut(&mut self.inner).q().to_vec(),
                 qd: inner_mut(&mut self.inner).qd().to_vec(),
+                qdd: inner_mut(&mut self.inner).qdd().to_vec(),
                 status: tick.status.name(),
                 error: tick.error.position,
                 orientation_error: tick.error.orientation,
@@ -595,6 +624,15 @@ impl Controller {
             PyArray1::from_slice(py, &b.upper),
             PyArray1::from_slice(py, &b.velocity),
         )
+    }
+
+    /// The acceleration and jerk limits in force: ``(acceleration, jerk)`` arrays of shape (n,)
+    /// (``inf`` where a joint has none).
+    #[getter]
+    fn rate_limits<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let c = lock(&self.inner);
+        let b = c.bounds();
+        (PyArray1::from_slice(py, &b.acceleration), PyArray1::from_slice(py, &b.jerk))
     }
 
     /// The objective terms' names with their weights.

@@ -33,7 +33,7 @@ use crate::inverse::objective::{SampleInfo, TermContext};
 use crate::inverse::solver::{Report, Settings, Solver, Status, WarmStart};
 use crate::inverse::task::{Target, TaskError};
 use crate::kinematics::forward::{Frame, forward};
-use crate::scalar::{Mat3, Vec3, axis_angle, mat_mul};
+use crate::scalar::{Vec3, axis_angle, mat_mul};
 
 use super::limits::{Bounds, LimitSettings, Limited, TickBox};
 use super::saturation::Saturation;
@@ -154,6 +154,8 @@ pub struct Controller {
     q: Vec<f64>,
     q_prev: Vec<f64>,
     qd: Vec<f64>,
+    /// Backward-difference acceleration of the last command, `(q̇_k − q̇_{k−1})/dt`.
+    qdd: Vec<f64>,
     q_solve: Vec<f64>,
     /// Newton root estimates of the last [`ROOTS`] converged solutions, tick `j` in slot `j % ROOTS`.
     roots: Vec<f64>,
@@ -166,23 +168,15 @@ pub struct Controller {
     frames: Vec<Frame<f64>>,
     guard_frames: Vec<Frame<f64>>,
     guard_q: Vec<f64>,
+    /// The segment's start of the obstacle guard (a point of the tick box).
+    guard_from: Vec<f64>,
+    /// Per-term `max hᵢ` at `q_{k−1}` and at a guard candidate.
+    guard_h_prev: Vec<Option<f64>>,
+    guard_h: Vec<Option<f64>>,
     target: Target,
     obstacles: Vec<SensedObstacle>,
     poses: Vec<Pose>,
     monitor: Option<Box<dyn Monitor>>,
-}
-
-fn orthonormal(r: &Mat3<f64>) -> bool {
-    (0..3).all(|i| {
-        (0..3).all(|j| {
-            let d: f64 = (0..3).map(|l| r[l][i] * r[l][j]).sum();
-            (d - if i == j { 1.0 } else { 0.0 }).abs() < 1e-6
-        })
-    })
-}
-
-fn valid_target(t: &Target) -> bool {
-    t.is_finite() && orthonormal(&t.rotation)
 }
 
 impl Controller {
@@ -202,7 +196,11 @@ impl Controller {
         }
         let solver = Solver::new(&problem, settings.solver, q0)?;
         let bounds = Bounds::new(&problem.chain, &settings.limits)?;
+        if bounds.enforce {
+            bounds.check_start(q0, &problem.chain.joint_names())?;
+        }
         let (n, m) = (problem.dof(), problem.task.dim());
+        let n_terms = problem.objective.len();
         let mut frames = vec![Frame::default(); n + 1];
         forward(&problem.chain, q0, &mut frames);
         let target = Target { position: frames[n].p, rotation: frames[n].r };
@@ -218,6 +216,7 @@ impl Controller {
             q: q0.to_vec(),
             q_prev: q0.to_vec(),
             qd: vec![0.0; n],
+            qdd: vec![0.0; n],
             q_solve: vec![0.0; n],
             roots: vec![0.0; ROOTS * n],
             offsets: vec![0.0; ROOTS * n],
@@ -225,6 +224,9 @@ impl Controller {
             rooted: 0,
             guard_frames: frames.clone(),
             guard_q: q0.to_vec(),
+            guard_from: q0.to_vec(),
+            guard_h_prev: vec![None; n_terms],
+            guard_h: vec![None; n_terms],
             frames,
             target,
             obstacles: vec![],
@@ -277,7 +279,7 @@ impl Controller {
             return Err(Error::parameter("obstacle index", index, format!("an index in 0..{n}")));
         }
         let finite = pose.translation.iter().chain(pose.rotation.iter().flatten()).all(|v| v.is_finite());
-        if !finite || !orthonormal(&pose.rotation) {
+        if !finite || !crate::inverse::task::proper_rotation(&pose.rotation) {
             return Err(Error::parameter(
                 format!("pose of obstacle '{}'", self.obstacles[index].name),
                 format!("{:?}", pose.translation),
@@ -341,6 +343,11 @@ impl Controller {
         &self.qd
     }
 
+    /// The last command's acceleration by backward differences from rest, `(q̇_k − q̇_{k−1})/dt`.
+    pub fn qdd(&self) -> &[f64] {
+        &self.qdd
+    }
+
     /// The frames at the last command.
     pub fn frames(&self) -> &[Frame<f64>] {
         &self.frames
@@ -365,9 +372,13 @@ impl Controller {
     /// start history is cleared.
     pub fn reset(&mut self, q: &[f64]) -> Result<()> {
         self.problem.chain.check_q(q)?;
+        if self.bounds.enforce {
+            self.bounds.check_start(q, &self.problem.chain.joint_names())?;
+        }
         self.q.copy_from_slice(q);
         self.q_prev.copy_from_slice(q);
         self.qd.fill(0.0);
+        self.qdd.fill(0.0);
         self.rooted = 0;
         forward(&self.problem.chain, q, &mut self.frames);
         Ok(())
@@ -503,49 +514,68 @@ impl Controller {
         self.rooted = (self.rooted + 1).min(ROOTS);
     }
 
-    /// The largest constraint value `max hᵢ` of the objective's constraint terms at `q` (frames into
-    /// `self.guard_frames`); `None` without constraints.
-    fn h_max(&mut self, q_is_command: bool, t: f64) -> Option<f64> {
-        let q = if q_is_command { &self.q } else { &self.guard_q };
-        forward(&self.problem.chain, q, &mut self.guard_frames);
+    /// Each term's `max hᵢ` at `guard_q` into `out` (frames into `self.guard_frames`).
+    fn h_terms(&mut self, t: f64, prev: bool) {
+        forward(&self.problem.chain, &self.guard_q, &mut self.guard_frames);
         let ctx = TermContext {
-            q,
+            q: &self.guard_q,
             frames: &self.guard_frames,
             q_prev: &self.q_prev,
             t,
             chain: &self.problem.chain,
         };
-        self.problem.objective.check(&ctx).h_max
+        let out = if prev { &mut self.guard_h_prev } else { &mut self.guard_h };
+        self.problem.objective.check_terms(&ctx, out);
+    }
+
+    /// Whether `guard_q` is allowed: no constraint term deeper in its margin than at `q_{k−1}`
+    /// (`max hᵢ ≤ max(0, max hᵢ(q_{k−1}))`, term by term, each in its own units).
+    fn guard_allows(&mut self, t: f64) -> bool {
+        self.h_terms(t, false);
+        self.guard_h.iter().zip(&self.guard_h_prev).all(|(h, p)| match (h, p) {
+            (Some(h), Some(p)) => *h <= p.max(0.0),
+            _ => true,
+        })
     }
 
     /// The obstacle guard of a limited command: the limited step solves the task within the box but
-    /// knows nothing of the obstacles, so a command that would take the arm further into the
-    /// constraints' margins than `q_{k−1}` is (`max hᵢ` above `max(0, max hᵢ(q_{k−1}))`, with the
-    /// obstacles where they are now) is pulled back along the segment `q_{k−1} → q_k` (bisection) to
-    /// where it is not. Obstacle clearance then has priority over the task; returns whether the
-    /// command was pulled back. The segment lies in the (convex) tick box.
+    /// knows nothing of the obstacles, so a command that would take the arm further into a
+    /// constraint term's margin than `q_{k−1}` is (see [`Controller::guard_allows`], with the
+    /// obstacles where they are now) is pulled back towards the box point nearest `q_{k−1}` (the
+    /// hardest braking the limits allow), along the segment between the two (bisection). The segment
+    /// lies in the (convex) tick box, so the pulled-back command obeys every limit. Obstacle clearance
+    /// then has priority over the task; returns whether the command was pulled back.
     fn guard_obstacles(&mut self, t: f64) -> bool {
-        self.guard_q.copy_from_slice(&self.q_prev);
-        let Some(h_prev) = self.h_max(false, t) else { return false };
-        let allowed = h_prev.max(0.0);
-        if matches!(self.h_max(true, t), Some(h) if h <= allowed) {
+        if self.problem.objective.is_empty() {
             return false;
         }
-        // Bisection on α ∈ [0, 1]: α = 0 (q_{k−1}) is allowed, α = 1 is not.
+        self.guard_q.copy_from_slice(&self.q_prev);
+        self.h_terms(t, true);
+        if self.guard_h_prev.iter().all(|h| h.is_none()) {
+            return false;
+        }
+        self.guard_q.copy_from_slice(&self.q);
+        if self.guard_allows(t) {
+            return false;
+        }
+        self.guard_from.copy_from_slice(&self.q_prev);
+        self.bx.clamp(&mut self.guard_from);
+        // Bisection on α ∈ [0, 1] along guard_from → q: α = 1 is not allowed. When the braking
+        // point itself is not allowed either (the arm cannot stop outside the margin within one
+        // tick), the command brakes.
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..GUARD_BISECTIONS {
             let mid = 0.5 * (lo + hi);
             for i in 0..self.q.len() {
-                self.guard_q[i] = self.q_prev[i] + mid * (self.q[i] - self.q_prev[i]);
+                self.guard_q[i] = self.guard_from[i] + mid * (self.q[i] - self.guard_from[i]);
             }
-            match self.h_max(false, t) {
-                Some(h) if h <= allowed => lo = mid,
-                _ => hi = mid,
-            }
+            if self.guard_allows(t) { lo = mid } else { hi = mid }
         }
         for i in 0..self.q.len() {
-            self.q[i] = self.q_prev[i] + lo * (self.q[i] - self.q_prev[i]);
+            self.q[i] = self.guard_from[i] + lo * (self.q[i] - self.guard_from[i]);
         }
+        // The convex combination of two box points is in the box up to rounding: clamp it.
+        self.bx.clamp(&mut self.q);
         true
     }
 
@@ -562,7 +592,7 @@ impl Controller {
     /// test are unchanged; only the number of corrections is.
     pub fn step_with_velocity(&mut self, target: &Target, velocity: Option<&[f64; 6]>) -> Tick {
         let mut faults = Faults::default();
-        if valid_target(target) {
+        if target.is_valid() {
             self.target = *target;
         } else {
             faults.target_refused = true;
@@ -573,7 +603,7 @@ impl Controller {
         let t = k as f64 * self.dt;
         faults.obstacle_stale = self.update_poses(t);
         self.q_prev.copy_from_slice(&self.q);
-        self.bounds.tick_box(&self.q_prev, &self.qd, self.dt, &mut self.bx);
+        self.bounds.tick_box(&self.q_prev, &self.qd, &self.qdd, self.dt, &mut self.bx);
         self.q_solve.copy_from_slice(&self.q);
         if !self.extrapolate_warm_start() {
             if let Some(v) = velocity {
@@ -621,13 +651,15 @@ impl Controller {
                     status = Status::Lagging;
                 }
             }
-            if self.bx.acceleration_dropped {
+            if self.bx.infeasible {
                 limited.acceleration = true;
             }
         }
         self.record_root(k, solved);
         for i in 0..self.q.len() {
-            self.qd[i] = (self.q[i] - self.q_prev[i]) / self.dt;
+            let qd = (self.q[i] - self.q_prev[i]) / self.dt;
+            self.qdd[i] = (qd - self.qd[i]) / self.dt;
+            self.qd[i] = qd;
         }
         let n = self.problem.dof();
         match self.solver.extended().frames_at(&self.problem.chain, &self.q) {
@@ -654,6 +686,9 @@ impl Controller {
             && matches!(status, Status::Stalled | Status::IterationLimit | Status::Unreachable)
         {
             status = Status::Obstructed;
+        }
+        if faults.target_refused {
+            status = Status::TargetRefused;
         }
         Tick { k, t, status, report, limited, error, observation, faults, violated: check.violated }
     }

@@ -9,6 +9,7 @@ pub mod limits;
 pub mod path;
 pub mod saturation;
 pub mod tracker;
+pub mod viability;
 
 pub use controller::{Controller, ControllerSettings, Faults, Monitor, Observation, Tick, Twist};
 pub use limits::{Bounds, LimitSettings, Limited};

@@ -78,6 +78,18 @@ impl Trajectory {
         if k == 0 { 0.0 } else { (self.q[k * self.n + i] - self.q[(k - 1) * self.n + i]) / self.dt }
     }
 
+    /// The joint acceleration `(q̇_k − q̇_{k−1}) / dt` of sample `k` by backward differences from rest
+    /// (zero at `k = 0`), joint `i`.
+    pub fn qdd(&self, k: usize, i: usize) -> f64 {
+        if k == 0 { 0.0 } else { (self.qd(k, i) - self.qd(k - 1, i)) / self.dt }
+    }
+
+    /// The joint jerk `(q̈_k − q̈_{k−1}) / dt` of sample `k` by backward differences from rest (zero at
+    /// `k = 0`), joint `i`.
+    pub fn qddd(&self, k: usize, i: usize) -> f64 {
+        if k == 0 { 0.0 } else { (self.qdd(k, i) - self.qdd(k - 1, i)) / self.dt }
+    }
+
     /// Number of solved samples `K`.
     pub fn solved(&self) -> usize {
         self.samples.len().saturating_sub(1)
@@ -109,12 +121,30 @@ impl Tracker {
         q0: &[f64],
         rotation: Option<Mat3<f64>>,
     ) -> Result<Self> {
+        Self::with_settings(
+            problem,
+            ControllerSettings::new(settings, LimitSettings::default(), dt),
+            path,
+            q0,
+            rotation,
+        )
+    }
+
+    /// [`Tracker::new`] with the controller's whole settings (solver, limits, period): the limits
+    /// are checked against the robot and the start once, as given.
+    pub fn with_settings(
+        problem: Problem,
+        settings: ControllerSettings,
+        path: Path,
+        q0: &[f64],
+        rotation: Option<Mat3<f64>>,
+    ) -> Result<Self> {
+        let dt = settings.dt;
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(Error::parameter("dt", dt, "a finite sample period > 0 [s]"));
         }
         path.validate()?;
-        let controller =
-            Controller::new(problem, ControllerSettings::new(settings, LimitSettings::default(), dt), q0)?;
+        let controller = Controller::new(problem, settings, q0)?;
         let n = controller.problem().dof();
         let frames = controller.frames();
         let rotation = rotation.unwrap_or(frames[n].r);

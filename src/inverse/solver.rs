@@ -207,6 +207,10 @@ pub enum Status {
     /// into it). There the penalty's optimality rows cannot vanish to ε_lim in floating point, and
     /// the solver's own status (stalled, iteration limit) would hide the cause.
     Obstructed,
+    /// Set by the controller: the tick's target was refused (non-finite, or its rotation not a
+    /// proper rotation: not orthonormal, or mirrored with det −1); the last valid target was tracked
+    /// instead ([`crate::control::Faults::target_refused`]).
+    TargetRefused,
 }
 
 impl Status {
@@ -221,6 +225,7 @@ impl Status {
             Status::Lagging => "lagging",
             Status::Unreachable => "unreachable",
             Status::Obstructed => "obstructed",
+            Status::TargetRefused => "target_refused",
         }
     }
 }

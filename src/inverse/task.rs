@@ -72,6 +72,26 @@ impl Target {
     pub fn is_finite(&self) -> bool {
         self.position.iter().chain(self.rotation.iter().flatten()).all(|v| v.is_finite())
     }
+
+    /// Whether the target can be tracked: finite, with a proper rotation (see [`proper_rotation`]).
+    pub fn is_valid(&self) -> bool {
+        self.is_finite() && proper_rotation(&self.rotation)
+    }
+}
+
+/// Whether `r` is a proper rotation: orthonormal columns (to 1e-6) and `det r = +1` (a mirrored
+/// frame, det −1, is not one).
+pub fn proper_rotation(r: &Mat3<f64>) -> bool {
+    let orthonormal = (0..3).all(|i| {
+        (0..3).all(|j| {
+            let d: f64 = (0..3).map(|l| r[l][i] * r[l][j]).sum();
+            (d - if i == j { 1.0 } else { 0.0 }).abs() < 1e-6
+        })
+    });
+    let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
+        - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+        + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
+    orthonormal && det > 0.0
 }
 
 /// Tracking error of one solution: position \[m\] and orientation \[rad\] parts.

@@ -4,6 +4,7 @@
 pub mod bodies;
 pub mod chain;
 pub mod joint;
+pub mod joint_limits;
 pub mod robots;
 pub mod srdf;
 pub mod urdf;

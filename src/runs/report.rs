@@ -62,6 +62,14 @@ pub struct Summary {
     /// `max_k max_i |q̇_k,i| / v_max,i` over the joints with a velocity limit (`q̇_k = (q_k −
     /// q_{k−1}) / dt`): ≤ 1 when the limits were kept.
     pub qdot_ratio_max: f64,
+    /// `max_k max_i |q̈_k,i| / a_max,i` over the joints with an acceleration limit, by backward
+    /// differences from rest (`q̈_k = (q̇_k − q̇_{k−1}) / dt`); 0 when no joint has one.
+    pub qddot_ratio_max: f64,
+    /// `max_k max_i |q⃛_k,i| / j_max,i` over the joints with a jerk limit, by backward differences from
+    /// rest; 0 when no joint has one.
+    pub qdddot_ratio_max: f64,
+    /// How many joints have each kind of limit (a verdict names only the kinds given).
+    pub limits_given: LimitKinds,
     /// Samples with some joint outside its position range (0 when the limits are enforced).
     pub position_limit_violations: usize,
     /// Whether the controller enforced the limits.
@@ -84,6 +92,35 @@ pub struct Summary {
     pub q0_source: StartSource,
 }
 
+/// How many of a run's joints have each kind of limit.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Default)]
+pub struct LimitKinds {
+    /// Joints.
+    pub joints: usize,
+    /// Joints with a finite position range.
+    pub position: usize,
+    /// Joints with a velocity limit.
+    pub velocity: usize,
+    /// Joints with an acceleration limit.
+    pub acceleration: usize,
+    /// Joints with a jerk limit.
+    pub jerk: usize,
+}
+
+impl LimitKinds {
+    /// The counts of `bounds`.
+    pub fn of(b: &crate::control::Bounds) -> Self {
+        let count = |v: &[f64]| v.iter().filter(|x| x.is_finite()).count();
+        LimitKinds {
+            joints: b.dof(),
+            position: (0..b.dof()).filter(|&i| b.lower[i].is_finite() || b.upper[i].is_finite()).count(),
+            velocity: count(&b.velocity),
+            acceleration: count(&b.acceleration),
+            jerk: count(&b.jerk),
+        }
+    }
+}
+
 /// Samples on which limits acted, per kind.
 #[derive(Debug, Clone, Copy, Serialize, PartialEq, Default)]
 pub struct LimitedCounts {
@@ -93,8 +130,12 @@ pub struct LimitedCounts {
     pub position: usize,
     /// A velocity bound held a joint.
     pub velocity: usize,
-    /// An acceleration bound held a joint.
+    /// An acceleration bound held a joint (or some joint's box was infeasible).
     pub acceleration: usize,
+    /// A jerk bound held a joint.
+    pub jerk: usize,
+    /// The obstacle guard pulled a command back.
+    pub obstacle: usize,
     /// The task step was scaled (the tip lagged).
     pub scaled: usize,
 }
@@ -122,7 +163,7 @@ impl Summary {
             if times.is_empty() { 0.0 } else { times[((times.len() - 1) as f64 * 0.99).round() as usize] };
         let n = traj.n;
         let b = &traj.bounds;
-        let mut qdot_ratio_max = 0.0f64;
+        let (mut qdot_ratio_max, mut qddot_ratio_max, mut qdddot_ratio_max) = (0.0f64, 0.0f64, 0.0f64);
         let mut position_limit_violations = 0;
         for k in 0..traj.samples.len() {
             let q = traj.q(k);
@@ -132,6 +173,12 @@ impl Summary {
             for i in 0..n {
                 if b.velocity[i].is_finite() {
                     qdot_ratio_max = qdot_ratio_max.max(traj.qd(k, i).abs() / b.velocity[i]);
+                }
+                if b.acceleration[i].is_finite() {
+                    qddot_ratio_max = qddot_ratio_max.max(traj.qdd(k, i).abs() / b.acceleration[i]);
+                }
+                if b.jerk[i].is_finite() {
+                    qdddot_ratio_max = qdddot_ratio_max.max(traj.qddd(k, i).abs() / b.jerk[i]);
                 }
             }
         }
@@ -153,6 +200,8 @@ impl Summary {
             limited_samples.position += l.position as usize;
             limited_samples.velocity += l.velocity as usize;
             limited_samples.acceleration += l.acceleration as usize;
+            limited_samples.jerk += l.jerk as usize;
+            limited_samples.obstacle += l.obstacle as usize;
             limited_samples.scaled += l.scaled as usize;
             if l.any() {
                 task_lag_max = task_lag_max.max(s.error.position);
@@ -206,6 +255,9 @@ impl Summary {
             fallbacks: reports.iter().map(|r| r.fallbacks).sum(),
             ee_error_initial: traj.samples.first().map_or(0.0, |s| s.error.position),
             qdot_ratio_max,
+            qddot_ratio_max,
+            qdddot_ratio_max,
+            limits_given: LimitKinds::of(b),
             position_limit_violations,
             limits_enforced: b.enforce,
             limited_samples,
@@ -225,14 +277,15 @@ impl Summary {
 }
 
 /// Writes `trajectory.csv`: header
-/// `k,t,q1..qn,qd1..qdn,xd…,x…,iterations,initial_residual,residual,status,limited,faults,clearance,self_clearance`.
-/// `qd` are the joint velocities `(q_k − q_{k−1})/dt`; the coordinate columns are `xd_x,xd_y[,xd_z]`
+/// `k,t,q1..qn,qd1..qdn,qdd1..qddn,xd…,x…,iterations,initial_residual,residual,status,limited,faults,clearance,self_clearance`.
+/// `qd` are the joint velocities `(q_k − q_{k−1})/dt` and `qdd` the accelerations `(q̇_k − q̇_{k−1})/dt`
+/// (backward differences from rest); the coordinate columns are `xd_x,xd_y[,xd_z]`
 /// and `x_x,…` for positions \[m\], followed for pose tasks by the orientation as a rotation vector
 /// `θ·u` (axis `u` times angle `θ`, in the base frame) `xd_rotvec_x,xd_rotvec_y,xd_rotvec_z`
 /// (`x_rotvec_…`) \[rad\], made continuous along the run (see
 /// [`crate::inverse::task::continuous_rotation_vector`]);
 /// `initial_residual`: `‖ε‖₂` at the warm start; `limited`: the limits that acted, joined by `+`
-/// (`position`, `velocity`, `acceleration`, `scaled`; empty when none); `faults`: input faults
+/// (`position`, `velocity`, `acceleration`, `jerk`, `scaled`, `obstacle`; empty when none); `faults`: input faults
 /// (`target_refused`, `obstacle_stale`, `collision`, `self_collision`); `clearance` and
 /// `self_clearance` \[m\] the exact clearances to the obstacles and between the arm's own bodies. Sample 0 has status `start`, iterations 0 and
 /// empty residuals; missing clearances are empty.
@@ -241,6 +294,7 @@ pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()>
     let mut header = vec!["k".to_string(), "t".to_string()];
     header.extend((1..=n).map(|i| format!("q{i}")));
     header.extend((1..=n).map(|i| format!("qd{i}")));
+    header.extend((1..=n).map(|i| format!("qdd{i}")));
     let names = ["x", "y", "z", "rotvec_x", "rotvec_y", "rotvec_z"];
     let coords: &[&str] = if m == 2 { &names[..2] } else { &names[..m] };
     header.extend(coords.iter().map(|c| format!("xd_{c}")));
@@ -266,6 +320,9 @@ pub fn write_csv(traj: &Trajectory, out: &mut impl Write) -> std::io::Result<()>
         }
         for i in 0..n {
             write!(out, ",{}", traj.qd(k, i))?;
+        }
+        for i in 0..n {
+            write!(out, ",{}", traj.qdd(k, i))?;
         }
         for v in &traj.xd[k * m..(k + 1) * m] {
             write!(out, ",{v}")?;

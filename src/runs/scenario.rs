@@ -36,6 +36,9 @@
 //! velocity_scale = 1.0             # factor on the URDF velocity limits
 //! # velocity = [...]               # per-joint velocity limits [rad/s] replacing the URDF's
 //! # acceleration = [...]           # per-joint acceleration limits [rad/s²] (default: none)
+//! # jerk = [...]                   # per-joint jerk limits [rad/s³] (default: none)
+//! # joint_limits = "limits.yaml"   # MoveIt joint_limits.yaml overriding the URDF (relative to this file)
+//! # unbounded_velocity = false     # accept joints without a velocity limit
 //! [[obstacles]]
 //! shape = { kind = "sphere", r = 0.05 }
 //! # motion kinds: static | cosine_blend | waypoints | samples (a sensor replayed from CSV,
@@ -614,6 +617,25 @@ pub struct Built {
     pub self_monitor: Option<crate::avoidance::self_collision::SelfClearanceMonitor>,
 }
 
+impl Built {
+    /// The controller settings of the set-up: its solver, its limits and its period.
+    pub fn controller_settings(&self) -> crate::control::ControllerSettings {
+        crate::control::ControllerSettings::new(self.settings, self.limits.clone(), self.dt)
+    }
+
+    /// The path tracker of the set-up (no monitor attached: see [`crate::runs::suite::run`]).
+    pub fn tracker(self) -> Result<crate::control::tracker::Tracker> {
+        let settings = self.controller_settings();
+        crate::control::tracker::Tracker::with_settings(
+            self.problem,
+            settings,
+            self.path,
+            &self.q0,
+            self.rotation,
+        )
+    }
+}
+
 impl Scenario {
     /// A label `name/variant`.
     pub fn label(&self) -> String {
@@ -957,7 +979,11 @@ impl Scenario {
         if !(s.dt > 0.0 && s.dt.is_finite()) {
             return Err(self.err(format!("dt = {}: expected a finite sample period > 0 [s]", s.dt)));
         }
-        crate::control::Bounds::new(&chain, &s.limits).map_err(|e| self.err(e.to_string()))?;
+        let mut limits = s.limits.clone();
+        if let Some(file) = &limits.joint_limits {
+            limits.joint_limits = Some(self.resolve_path(file));
+        }
+        crate::control::Bounds::new(&chain, &limits).map_err(|e| self.err(e.to_string()))?;
         let problem = Problem { chain, task: s.task.kind, objective };
         problem.validate()?;
         Ok(Built {
@@ -969,7 +995,7 @@ impl Scenario {
             q0_source,
             rotation: s.task.rpy.map(rpy_matrix),
             scene,
-            limits: s.limits.clone(),
+            limits,
             self_monitor,
         })
     }

@@ -80,9 +80,9 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput> {
         monitors.push(Box::new(m));
     }
     let q0_source = built.q0_source;
+    let settings = crate::control::ControllerSettings::new(built.settings, built.limits.clone(), built.dt);
     let mut tracker =
-        Tracker::new(built.problem, built.settings, built.path.clone(), built.dt, &built.q0, built.rotation)?
-            .with_limits(&built.limits)?;
+        Tracker::with_settings(built.problem, settings, built.path.clone(), &built.q0, built.rotation)?;
     if !monitors.is_empty() {
         tracker = tracker.with_monitor(Box::new(crate::avoidance::monitor::Monitors(monitors)));
     }

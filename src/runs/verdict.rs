@@ -70,7 +70,7 @@ pub fn verdict(runs: &[Summary]) -> String {
     }
     let broke: Vec<&Summary> = runs.iter().filter(|s| broke_limits(s)).collect();
     if broke.is_empty() {
-        parts.push("all joints within limits".into());
+        parts.push(within_limits(reference));
     } else {
         for s in broke {
             parts.push(format!(
@@ -94,9 +94,42 @@ fn self_clearance(c: f64, pair: Option<&str>) -> String {
     }
 }
 
+/// "within limits" for the kinds of limit the run's joints have, naming them, and the joints
+/// without a velocity limit (a run is never said to be within a limit that was not given).
+pub fn within_limits(s: &Summary) -> String {
+    let g = s.limits_given;
+    let kinds: Vec<&str> = [
+        (g.position, "position"),
+        (g.velocity, "velocity"),
+        (g.acceleration, "acceleration"),
+        (g.jerk, "jerk"),
+    ]
+    .iter()
+    .filter(|(n, _)| *n > 0)
+    .map(|(_, k)| *k)
+    .collect();
+    let mut out = match kinds.len() {
+        0 => "no joint limit given".to_string(),
+        _ => {
+            let list = match kinds.split_last() {
+                Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+                _ => kinds[0].to_string(),
+            };
+            format!("all joints within their {list} limits")
+        }
+    };
+    if g.velocity < g.joints {
+        out.push_str(&format!("; no velocity limit on {} of {} joints", g.joints - g.velocity, g.joints));
+    }
+    out
+}
+
 /// Whether a run's commands broke a joint limit.
 pub fn broke_limits(s: &Summary) -> bool {
-    s.qdot_ratio_max > 1.0 || s.position_limit_violations > 0
+    s.qdot_ratio_max > 1.0
+        || s.qddot_ratio_max > 1.0
+        || s.qdddot_ratio_max > 1.0
+        || s.position_limit_violations > 0
 }
 
 /// The joint limits a run's commands broke, in words (empty when none).
@@ -104,6 +137,12 @@ pub fn broken_limits(s: &Summary) -> Vec<String> {
     let mut what = vec![];
     if s.qdot_ratio_max > 1.0 {
         what.push(format!("joint speeds up to {:.2}× their limit", s.qdot_ratio_max));
+    }
+    if s.qddot_ratio_max > 1.0 {
+        what.push(format!("joint accelerations up to {:.2}× their limit", s.qddot_ratio_max));
+    }
+    if s.qdddot_ratio_max > 1.0 {
+        what.push(format!("joint jerks up to {:.2}× their limit", s.qdddot_ratio_max));
     }
     if s.position_limit_violations > 0 {
         what.push(format!("{} samples outside a position range", s.position_limit_violations));
@@ -193,6 +232,15 @@ mod tests {
             fallbacks: 0,
             ee_error_initial: 0.0,
             qdot_ratio_max: 0.5,
+            qddot_ratio_max: 0.0,
+            qdddot_ratio_max: 0.0,
+            limits_given: crate::runs::report::LimitKinds {
+                joints: 4,
+                position: 4,
+                velocity: 4,
+                acceleration: 0,
+                jerk: 0,
+            },
             position_limit_violations: 0,
             limits_enforced: true,
             limited_samples: LimitedCounts::default(),
@@ -213,7 +261,7 @@ mod tests {
         assert_eq!(
             v,
             "collision-free, minimum clearance 0.189 m; largest tip error 5.0e-7 m; without avoidance it \
-             collides, −0.124 m; all joints within limits"
+             collides, −0.124 m; all joints within their position and velocity limits"
         );
     }
 

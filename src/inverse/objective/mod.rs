@@ -325,6 +325,25 @@ impl Objective {
         }
         out
     }
+
+    /// The number of terms (the length [`Objective::check_terms`] writes).
+    pub fn len(&self) -> usize {
+        self.terms.len()
+    }
+
+    /// Whether there is no term.
+    pub fn is_empty(&self) -> bool {
+        self.terms.is_empty()
+    }
+
+    /// Each term's largest constraint value `max hᵢ` into `out` (one entry per term, `None` for terms
+    /// that are not constraints). The terms' units differ (a point constraint's `h` is
+    /// dimensionless, a Euclidean or self-collision one is in m²): compare values term by term.
+    pub fn check_terms(&self, ctx: &TermContext<'_, f64>, out: &mut [Option<f64>]) {
+        for (wt, o) in self.terms.iter().zip(out.iter_mut()) {
+            *o = wt.term.check(ctx).h_max;
+        }
+    }
 }
 
 /// Checks a per-joint weight vector.
