@@ -137,6 +137,11 @@ struct SensedObstacle {
 /// Solutions kept for the extrapolated warm starts (the quadratic one needs three).
 const ROOTS: usize = 3;
 
+/// Task residual `‖ε‖₂` [m, rad] up to which the braking-curve approach to the solution is the
+/// command as it is (it closes the rest on the next ticks); above it, the limited step corrects the
+/// task from the approach within the box.
+const APPROACH_TOLERANCE: f64 = 1e-4;
+
 /// Bisection steps of the obstacle guard (the step is pulled back to within 2⁻¹⁰ of the boundary).
 const GUARD_BISECTIONS: usize = 10;
 
@@ -156,6 +161,9 @@ pub struct Controller {
     qd: Vec<f64>,
     /// Backward-difference acceleration of the last command, `(q̇_k − q̇_{k−1})/dt`.
     qdd: Vec<f64>,
+    /// The last converged solution of the extended model (valid when `ref_valid`).
+    ref_prev: Vec<f64>,
+    ref_valid: bool,
     q_solve: Vec<f64>,
     /// Newton root estimates of the last [`ROOTS`] converged solutions, tick `j` in slot `j % ROOTS`.
     roots: Vec<f64>,
@@ -217,6 +225,8 @@ impl Controller {
             q_prev: q0.to_vec(),
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
+            ref_prev: q0.to_vec(),
+            ref_valid: false,
             q_solve: vec![0.0; n],
             roots: vec![0.0; ROOTS * n],
             offsets: vec![0.0; ROOTS * n],
@@ -379,6 +389,7 @@ impl Controller {
         self.q_prev.copy_from_slice(q);
         self.qd.fill(0.0);
         self.qdd.fill(0.0);
+        self.ref_valid = false;
         self.rooted = 0;
         forward(&self.problem.chain, q, &mut self.frames);
         Ok(())
@@ -514,6 +525,37 @@ impl Controller {
         self.rooted = (self.rooted + 1).min(ROOTS);
     }
 
+    /// The approach to the extended model's solution `q_solve` under acceleration limits, into
+    /// `self.q` (then clamped into the box). Joint `i` follows the solution, which moves at
+    /// `w = (q_solve,k − q_solve,k−1)/dt`, closing the gap `e = q_solve,k−1 − q_{k−1}` along the
+    /// braking curve of its acceleration limit `A` with a linear zone near the solution:
+    ///
+    /// ```text
+    /// q̇* = w + sign(e) · min(|e| / T,  √(A |e|)),   T = 2 dt + 4 A/J,   q_k = q_{k−1} + q̇* dt
+    /// ```
+    ///
+    /// (`√(A |e|) = √(2 (A/2) |e|)`: half the acceleration budget closes the gap, the rest is left to
+    /// the solution's own acceleration; `T` lets the jerk limit follow the linear zone). On the
+    /// solution (`e = 0`) the command is the solution, and once the gap has closed the solutions lie
+    /// in the box again: the solver's command, untouched. A position-level step would instead
+    /// accelerate towards the solution as hard as the box allows, overshoot it and chatter between
+    /// opposite accelerations.
+    fn approach_solution(&mut self) {
+        for i in 0..self.q.len() {
+            let (w, e) = if self.ref_valid {
+                ((self.q_solve[i] - self.ref_prev[i]) / self.dt, self.ref_prev[i] - self.q_prev[i])
+            } else {
+                (0.0, self.q_solve[i] - self.q_prev[i])
+            };
+            let (a, j) = (self.bounds.acceleration[i], self.bounds.jerk[i]);
+            let horizon = 2.0 * self.dt + if a.is_finite() && j.is_finite() { 4.0 * a / j } else { 0.0 };
+            let curve = if a.is_finite() { (a * e.abs()).sqrt() } else { f64::INFINITY };
+            let v = w + e.signum() * (e.abs() / horizon).min(curve);
+            self.q[i] = self.q_prev[i] + if v.is_finite() { v * self.dt } else { 0.0 };
+        }
+        self.bx.clamp(&mut self.q);
+    }
+
     /// Each term's `max hᵢ` at `guard_q` into `out` (frames into `self.guard_frames`).
     fn h_terms(&mut self, t: f64, prev: bool) {
         forward(&self.problem.chain, &self.guard_q, &mut self.guard_frames);
@@ -630,9 +672,38 @@ impl Controller {
                 && report.residual < report.initial_residual
                 && self.q_solve.iter().all(|v| v.is_finite());
             let reference = if solved || progressed { Some(&self.q_solve[..]) } else { None };
-            self.q.copy_from_slice(&self.q_prev);
+            // The limited step starts where the arm coasts to (q_{k−1} + q̇_{k−1} dt, at zero
+            // acceleration, clamped into the box): with acceleration limits the box is centred there,
+            // not at q_{k−1}.
+            for i in 0..self.q.len() {
+                self.q[i] = self.q_prev[i] + self.qd[i] * self.dt;
+            }
             let eps = self.solver.settings().eps_lim;
-            let out = self.saturation.solve(&self.problem, &target, &self.bx, reference, eps, &mut self.q);
+            let out = if solved && self.bounds.acceleration.iter().any(|a| a.is_finite()) {
+                // Under acceleration limits: the braking-curve approach to the solution; when that
+                // misses the task, the limited step from it, pulled towards it in the null space
+                // (the task keeps priority, the secondary motion is what gets limited).
+                self.approach_solution();
+                let out = self.saturation.outcome(&self.problem, &target, &self.bx, eps, &self.q);
+                if out.residual <= APPROACH_TOLERANCE {
+                    out
+                } else {
+                    self.guard_from.copy_from_slice(&self.q);
+                    let approach = std::mem::take(&mut self.guard_from);
+                    let out = self.saturation.solve(
+                        &self.problem,
+                        &target,
+                        &self.bx,
+                        Some(&approach),
+                        eps,
+                        &mut self.q,
+                    );
+                    self.guard_from = approach;
+                    out
+                }
+            } else {
+                self.saturation.solve(&self.problem, &target, &self.bx, reference, eps, &mut self.q)
+            };
             limited = out.limited;
             if !out.met {
                 // A solution exists but the limits keep the command from it: lagging. Newton found no
@@ -656,6 +727,10 @@ impl Controller {
             }
         }
         self.record_root(k, solved);
+        if solved {
+            self.ref_prev.copy_from_slice(&self.q_solve);
+        }
+        self.ref_valid = solved;
         for i in 0..self.q.len() {
             let qd = (self.q[i] - self.q_prev[i]) / self.dt;
             self.qdd[i] = (qd - self.qd[i]) / self.dt;

@@ -273,6 +273,29 @@ impl Saturation {
         Outcome { met: res < eps_lim, residual: res, limited, iterations }
     }
 
+    /// The outcome of the command `q` (inside `bx`) without a limited step: whether it meets the task
+    /// and which sides of the box its joints lie on.
+    pub fn outcome(
+        &mut self,
+        problem: &Problem,
+        target: &Target,
+        bx: &TickBox,
+        eps_lim: f64,
+        q: &[f64],
+    ) -> Outcome {
+        let res = self.evaluate(problem, target, q);
+        let mut limited = Limited::default();
+        for i in 0..self.n {
+            let near = |b: f64| (q[i] - b).abs() <= 1e-12 * (1.0 + b.abs());
+            if near(bx.lo[i]) {
+                limited = limited.union(bx.side_flags(i, true));
+            } else if near(bx.hi[i]) {
+                limited = limited.union(bx.side_flags(i, false));
+            }
+        }
+        Outcome { met: res < eps_lim, residual: res, limited, iterations: 0 }
+    }
+
     /// The step of the current saturated set into `self.dq` (see the module docs); `false` when the
     /// damped system cannot be solved.
     fn step_with_saturation(&mut self, q: &[f64], res: f64) -> bool {
