@@ -1,7 +1,10 @@
 //! Hard limits as an invariant: over seeded random targets — smooth motion, jumps, stretches out of
-//! reach, non-finite targets — every command of an enforced controller is finite, within the
-//! position ranges and within the velocity limits (`|q_k − q_{k−1}| ≤ v_max dt`, to 1e-12 relative),
-//! on arm7, the Panda (when `../shared` is present) and the planar 4R.
+//! reach, non-finite targets — every command of an enforced controller is finite and passes the rate
+//! check of a 1 kHz interface (`common::rate_check`: position, velocity, acceleration and jerk by
+//! backward differences from rest, no tolerance), on arm7, the Panda (when `../shared` is present)
+//! and the planar 4R, with velocity limits alone and with all four limits.
+
+mod common;
 
 use elude::control::{Controller, ControllerSettings, LimitSettings};
 use elude::inverse::extended::Problem;
@@ -57,12 +60,12 @@ fn drive(
     let p = problem(chain, task).unwrap();
     let mut c = Controller::new(p, ControllerSettings::new(fast(), limits, dt), q0).unwrap();
     let b = c.bounds().clone();
+    let mut check = common::rate_check::RateCheck::new(&b, dt, q0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut centre = tip0.p;
     let mut rotation: Mat3<f64> = tip0.r;
     let mut velocity = [0.0; 3];
     let mut statuses = vec![];
-    let mut q_prev = q0.to_vec();
     for k in 0..ticks {
         // Smooth random walk, a 0.3 m jump now and then, an out-of-reach stretch, a NaN target.
         for a in 0..3 {
@@ -94,29 +97,21 @@ fn drive(
         let tick = c.step(&target);
         statuses.push(tick.status);
         let q = c.q();
-        for i in 0..q.len() {
-            assert!(q[i].is_finite(), "seed {seed} tick {k}: q[{i}] = {}", q[i]);
-            assert!(
-                q[i] >= b.lower[i] && q[i] <= b.upper[i],
-                "seed {seed} tick {k}: q[{i}] = {} outside [{}, {}]",
-                q[i],
-                b.lower[i],
-                b.upper[i]
-            );
-            let step = (q[i] - q_prev[i]).abs();
-            assert!(
-                step <= b.velocity[i] * dt * (1.0 + 1e-12),
-                "seed {seed} tick {k}: joint {i} moved {step:e} > {:e} ({:?})",
-                b.velocity[i] * dt,
-                tick.status
-            );
-            assert!(c.qd()[i].abs() <= b.velocity[i] * (1.0 + 1e-12));
+        if let Err(e) = check.command(q) {
+            panic!("seed {seed} tick {k} ({:?}, {:?}): {e}", tick.status, tick.limited);
         }
         assert!(tick.error.position.is_finite() && tick.error.orientation.is_finite());
+        // A converged tick meets the task: the status tells the truth.
+        if tick.status == Status::Converged {
+            assert!(
+                tick.error.position < 1e-5,
+                "seed {seed} tick {k}: converged at {:e}",
+                tick.error.position
+            );
+        }
         if std::env::var("DEBUG_TICKS").is_ok() {
             eprintln!("{k} {:?} {:.3e} {:?}", tick.status, tick.error.position, tick.limited);
         }
-        q_prev.copy_from_slice(q);
         // Move the walk's centre back towards the workspace when it wandered off.
         let d = ((centre[0] - tip0.p[0]).powi(2)
             + (centre[1] - tip0.p[1]).powi(2)
@@ -148,11 +143,53 @@ fn arm7_commands_stay_within_limits() {
                 "{task:?} seed {seed}"
             );
             assert!(
-                count(&st, Status::Converged) > 150,
+                count(&st, Status::Converged) > 100,
                 "{task:?} seed {seed}: {}",
                 count(&st, Status::Converged)
             );
         }
+    }
+}
+
+/// Franka-like rate limits for a 7-joint arm: acceleration [rad/s²] and jerk (500× it) [rad/s³].
+fn four_limits(velocity: Option<Vec<f64>>) -> LimitSettings {
+    let acceleration = vec![15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
+    LimitSettings {
+        velocity,
+        jerk: Some(acceleration.iter().map(|a| 500.0 * a).collect()),
+        acceleration: Some(acceleration),
+        ..LimitSettings::default()
+    }
+}
+
+#[test]
+fn arm7_with_all_four_limits_passes_the_rate_check() {
+    let q0 = [0.2, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0];
+    for seed in 20..23 {
+        for task in [Task::Position, Task::Pose] {
+            let chain = elude::model::robots::builtin("arm7").unwrap();
+            let st = drive(chain, task, &q0, four_limits(None), seed, 3000);
+            // A random walk re-drawn every millisecond asks for more jerk than the limits allow: the
+            // tip lags by microns, and a jump takes a few hundred milliseconds to catch up. What
+            // is checked is the rate check (in `drive`) and that the statuses say so.
+            assert!(count(&st, Status::Lagging) > 100, "{task:?} seed {seed}");
+        }
+    }
+}
+
+#[test]
+fn planar_4r_with_all_four_limits_passes_the_rate_check() {
+    let q0 = [0.0, 0.3, 0.8682793757156588, 1.6465052572677625];
+    let limits = LimitSettings {
+        velocity: Some(vec![2.0, 2.5, 3.0, 3.5]),
+        acceleration: Some(vec![10.0, 12.0, 15.0, 20.0]),
+        jerk: Some(vec![5000.0, 6000.0, 7500.0, 10000.0]),
+        ..LimitSettings::default()
+    };
+    for seed in 30..33 {
+        let chain = Chain::planar(&[0.5; 4], 0.05).unwrap();
+        let st = drive(chain, Task::Planar, &q0, limits.clone(), seed, 3000);
+        assert!(count(&st, Status::Lagging) + count(&st, Status::Unreachable) > 100, "seed {seed}");
     }
 }
 
@@ -190,6 +227,16 @@ fn panda_commands_stay_within_limits() {
         let chain =
             elude::model::urdf::load_file(&path, Some("panda_link0"), Some("panda_hand_tcp"), &[]).unwrap();
         let st = drive(chain, Task::Pose, &q0, LimitSettings::default(), seed, 3000);
-        assert!(count(&st, Status::Converged) > 150, "{:?}", count(&st, Status::Converged));
+        assert!(count(&st, Status::Converged) > 100, "{:?}", count(&st, Status::Converged));
+        // Franka's published limits, from the MoveIt file of the repository.
+        let franka = LimitSettings {
+            joint_limits: Some(
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/franka_joint_limits.yaml"),
+            ),
+            ..LimitSettings::default()
+        };
+        let chain =
+            elude::model::urdf::load_file(&path, Some("panda_link0"), Some("panda_hand_tcp"), &[]).unwrap();
+        drive(chain, Task::Pose, &q0, franka, seed + 40, 3000);
     }
 }

@@ -1,6 +1,8 @@
 //! Helpers shared by the behaviour tests.
 #![allow(dead_code)]
 
+pub mod rate_check;
+
 use std::f64::consts::FRAC_PI_2;
 
 use elude::Chain;
