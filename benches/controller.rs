@@ -45,6 +45,16 @@ impl Loop {
 
     /// [`Loop::new`] with the Jacobian policy `jacobian` (a reuse policy).
     fn with_policy(arm: Arm, obstacles: usize, jacobian: JacobianPolicy) -> Option<Loop> {
+        Loop::with_limits(arm, obstacles, jacobian, LimitSettings::default())
+    }
+
+    /// [`Loop::with_policy`] with the joint limits `limits`.
+    fn with_limits(
+        arm: Arm,
+        obstacles: usize,
+        jacobian: JacobianPolicy,
+        limits: LimitSettings,
+    ) -> Option<Loop> {
         let chain = arm.chain()?;
         let q0 = arm.q0();
         let n = chain.dof();
@@ -54,7 +64,7 @@ impl Loop {
         for (i, o) in list.into_iter().enumerate() {
             objective.push(1e-4, Box::new(o.for_obstacle(i))).unwrap();
         }
-        Some(Loop::around(chain, &q0, objective, poses, "box", jacobian))
+        Some(Loop::around(chain, &q0, objective, poses, "box", jacobian, limits))
     }
 
     /// The loop of `chain` from `q0` along the circle of the arm benchmarks (6-D pose, Newton with
@@ -67,6 +77,7 @@ impl Loop {
         poses: Vec<Pose>,
         prefix: &str,
         jacobian: JacobianPolicy,
+        limits: LimitSettings,
     ) -> Loop {
         let (p0, r0) = common::tip(&chain, q0);
         let path = common::arm_path(&p0);
@@ -76,13 +87,9 @@ impl Loop {
             .collect();
         let settings = Settings { jacobian, warm_start: WarmStart::Quadratic, ..Settings::default() };
         let problem = Problem { chain, task: Task::Pose, objective };
-        let c = Controller::new(
-            problem,
-            ControllerSettings::new(settings, LimitSettings::default(), common::ARM_DT),
-            q0,
-        )
-        .unwrap()
-        .with_obstacles(poses.iter().enumerate().map(|(i, p)| (format!("{prefix}{i}"), *p)));
+        let c = Controller::new(problem, ControllerSettings::new(settings, limits, common::ARM_DT), q0)
+            .unwrap()
+            .with_obstacles(poses.iter().enumerate().map(|(i, p)| (format!("{prefix}{i}"), *p)));
         Loop { c, targets, poses, k: 0 }
     }
 
@@ -146,7 +153,15 @@ impl Loop {
             .ok()?;
             objective.push(1e-4, Box::new(term)).unwrap();
         }
-        Some(Loop::around(chain, &q0, objective, poses, "ball", JacobianPolicy::Reuse))
+        Some(Loop::around(
+            chain,
+            &q0,
+            objective,
+            poses,
+            "ball",
+            JacobianPolicy::Reuse,
+            LimitSettings::default(),
+        ))
     }
 
     fn tick(&mut self) -> elude::control::Tick {
@@ -282,6 +297,11 @@ fn controller(c: &mut Criterion) {
         bench_ticks(c, &id, &mut lp);
         tails(&format!("controller/{id}"), &mut lp, 100_000);
         intrinsic(&format!("controller/{id}"), || Loop::new(arm, 10).unwrap(), 100_000, 5);
+        // Side by side: the four limits of a Franka (its published acceleration and jerk limits
+        // beside the URDF's velocity limits) against the velocity limits alone.
+        let four = || Loop::with_limits(arm, 10, JacobianPolicy::Reuse, franka_rates()).unwrap();
+        bench_ticks(c, &format!("{id}/four_limits"), &mut four());
+        intrinsic(&format!("controller/{id}/four_limits"), four, 100_000, 5);
         // Side by side: a stale factor rebuilt whole at the next correction instead of in stages.
         intrinsic(
             &format!("controller/{id} (jacobian = reuse_unstaged)"),
@@ -302,6 +322,16 @@ fn controller(c: &mut Criterion) {
         let id = format!("panda_body/10/{name}");
         bench_ticks(c, &id, &mut lp);
         tails(&format!("controller/{id}"), &mut lp, 20_000);
+    }
+}
+
+/// Franka's published acceleration \[rad/s²\] and jerk \[rad/s³\] limits, with the URDF's velocity
+/// limits.
+fn franka_rates() -> LimitSettings {
+    LimitSettings {
+        acceleration: Some(vec![15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]),
+        jerk: Some(vec![7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]),
+        ..LimitSettings::default()
     }
 }
 

@@ -96,9 +96,11 @@ fn tracking_with_obstacles_allocates_nothing_per_sample() {
         assert!(steps >= 2000);
         assert_eq!(allocs, 0, "{name}/{variant}: {allocs} allocations over {steps} samples");
     }
-    let (allocs, ticks, limited) = controller_allocations();
-    assert!(limited > 100, "the limits acted at {limited} ticks");
-    assert_eq!(allocs, 0, "controller: {allocs} allocations over {ticks} ticks");
+    for four in [false, true] {
+        let (allocs, ticks, limited) = controller_allocations(four);
+        assert!(limited > 100, "the limits acted at {limited} ticks");
+        assert_eq!(allocs, 0, "controller (four limits: {four}): {allocs} allocations over {ticks} ticks");
+    }
     let (allocs, solves) = ik_allocations();
     assert_eq!(allocs, 0, "ik: {allocs} allocations over {solves} solves");
 }
@@ -163,7 +165,7 @@ fn ik_allocations() -> (usize, usize) {
 /// The per-tick controller with limits enforced, a sensed obstacle set every tick (and a dropout), a
 /// target that jumps, goes out of reach and becomes NaN: counts allocations over its ticks, and
 /// returns how many ticks were limited.
-fn controller_allocations() -> (usize, usize, usize) {
+fn controller_allocations(four: bool) -> (usize, usize, usize) {
     use elude::avoidance::obstacle::motion::Pose;
     use elude::control::{Controller, ControllerSettings};
     use elude::inverse::task::Target;
@@ -176,7 +178,13 @@ fn controller_allocations() -> (usize, usize, usize) {
         .unwrap();
     let monitor = built.scene.monitor(&built.problem.chain).unwrap().unwrap();
     let tip = elude::kinematics::forward::tip_pose(&built.problem.chain, &built.q0).unwrap();
-    let settings = ControllerSettings::new(built.settings, built.limits.clone(), built.dt);
+    let mut limits = built.limits.clone();
+    if four {
+        // Position, velocity, acceleration and jerk limits (Franka's published rates).
+        limits.acceleration = Some(vec![15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]);
+        limits.jerk = Some(vec![7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]);
+    }
+    let settings = ControllerSettings::new(built.settings, limits, built.dt);
     let c = Controller::new(built.problem, settings, &built.q0).unwrap().with_scene(&built.scene);
     let (mut c, _) = c.with_monitor(Box::new(monitor));
     let mut limited = 0;

@@ -90,6 +90,26 @@ fn a_jump_and_an_out_of_reach_stretch_stay_bounded() {
     assert!(far > 100.0 && paper.summary.qdot_ratio_max > 1.0, "{far}");
 }
 
+/// A pose target that jumps and turns the tool, under all four limits (Franka's rates): every
+/// command within them, and the tip catches up and tracks to 1e-6 m within 1.7 s of the jump.
+#[test]
+fn a_jump_with_a_tool_turn_is_caught_up_within_the_four_limits() {
+    let out = run("arm7_jump_turn", "limited");
+    let s = &out.summary;
+    assert!(s.limits_enforced && s.limits_given.acceleration == 7 && s.limits_given.jerk == 7, "{s:?}");
+    assert!(s.qdot_ratio_max <= 1.0 && s.qddot_ratio_max <= 1.0 && s.qdddot_ratio_max <= 1.0, "{s:?}");
+    assert_eq!(s.position_limit_violations, 0);
+    assert_eq!(s.velocity_reversals, 0, "no chatter");
+    let late: Vec<_> = out.trajectory.samples.iter().filter(|x| x.t >= 0.5 + 1.7).collect();
+    assert!(!late.is_empty());
+    for x in late {
+        assert!(x.error.position <= 1e-6 && x.error.orientation <= 1e-6, "t = {}: {:?}", x.t, x.error);
+    }
+    assert!(s.statuses.get("lagging").copied().unwrap_or(0) > 0, "the jump is reported as lag");
+    let paper = run("arm7_jump_turn", "paper").summary;
+    assert!(paper.qddot_ratio_max > 1.0, "unlimited, the jump breaks the acceleration limits");
+}
+
 #[test]
 fn a_sensed_sphere_is_avoided() {
     let s = run("s3d_sensed_sphere", "avoid").summary;

@@ -82,6 +82,8 @@ class Output:
     @property
     def qd(self) -> Array: ...
     @property
+    def qdd(self) -> Array: ...
+    @property
     def status(self) -> str: ...
     @property
     def error(self) -> float: ...
@@ -117,7 +119,7 @@ class Controller:
         objective: Optional[Sequence[Union[Mapping[str, Any], PythonTerm]]] = None,
         obstacles: Optional[Sequence[Mapping[str, Any]]] = None,
         settings: Optional[Mapping[str, Any]] = None,
-        q0: Optional[ArrayLike] = None,
+        q0: Optional[ArrayLike] = None,  # required: a start within the joint ranges
     ) -> None: ...
     def step(
         self,
@@ -157,6 +159,8 @@ class Controller:
         """The checked link pairs, ``"link_a – link_b"`` (empty without ``settings["self_collision"]``)."""
     @property
     def limits(self) -> Tuple[Array, Array, Array]: ...
+    @property
+    def rate_limits(self) -> Tuple[Array, Array]: ...
     @property
     def objective(self) -> List[Tuple[str, float]]: ...
 

@@ -42,7 +42,10 @@ pub struct Robot {
 
 impl Robot {
     pub(crate) fn new(chain: Chain) -> elude::Result<Self> {
-        let bounds = Bounds::new(&chain, &LimitSettings::default())?;
+        // The URDF's own limits, as they are (a joint without a velocity limit keeps ∞ here; a
+        // controller refuses it unless its settings say otherwise).
+        let bounds =
+            Bounds::new(&chain, &LimitSettings { unbounded_velocity: true, ..LimitSettings::default() })?;
         let frames = vec![Frame::default(); chain.dof() + 1];
         Ok(Robot { chain, bounds, parts: None, srdf: None, frames: std::sync::Mutex::new(frames) })
     }

@@ -109,23 +109,75 @@ def test_position_tracking_on_a_moving_target_and_planar_tasks():
         assert np.isclose(np.linalg.norm(p - target), o.error, rtol=1e-9, atol=1e-15)
         worst = max(worst, o.error)
     assert worst < 1e-5, worst
-    planar = elude.Controller(elude.Robot.builtin("planar_4r"), task="planar", q0=[0.0, 0.3, 0.868, 1.646])
+    planar = elude.Controller(
+        elude.Robot.builtin("planar_4r"),
+        task="planar",
+        q0=[0.0, 0.3, 0.868, 1.646],
+        settings={"limits": {"unbounded_velocity": True}},
+    )
     p, _ = planar.tip
     o = planar.step(p[:2] + [0.0005, 0.0])
     assert o.status == "converged" and o.error < 1e-6
 
 
-def test_non_finite_target_is_refused_and_the_command_stays_safe():
+def test_a_bad_target_raises_and_leaves_the_controller_unchanged():
     robot = elude.Robot.builtin("arm7")
     c = elude.Controller(robot, q0=ARM7_Q0)
     p0, R0 = c.tip
-    o = c.step([np.nan, 0.0, 0.0], R0)
-    assert o.faults == ["target_refused"]
-    assert np.all(np.isfinite(o.q))
-    o = c.step(p0, 2 * R0)
-    assert o.faults == ["target_refused"]
+    c.step(p0, R0)
+    q, ticks = c.q.copy(), c.ticks
+    mirrored = R0 @ np.diag([1.0, 1.0, -1.0])  # orthonormal, det = -1
+    for position, rotation, message in [
+        ([np.nan, 0.0, 0.0], R0, "expected finite values"),
+        ([np.inf, 0.0, 0.0], R0, "expected finite values"),
+        (p0, 2 * R0, "proper rotation"),
+        (p0, mirrored, "proper rotation"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            c.step(position, rotation)
+        assert c.ticks == ticks and np.array_equal(c.q, q), "no tick was taken"
     o = c.step(p0, R0)
     assert o.faults == [] and o.status == "converged"
+
+
+def test_refused_start_and_limit_settings():
+    robot = elude.Robot.builtin("arm7")
+    with pytest.raises(ValueError, match="q0: required"):
+        elude.Controller(robot)
+    with pytest.raises(ValueError, match=r"start q\[0\].*9.*range \[-2.96706, 2.96706\]"):
+        elude.Controller(robot, q0=[9.0, 0.6, 0.1, -1.4, 0.1, 0.9, 0.0])
+    with pytest.raises(ValueError, match=r"velocity_scale.*\(0, 1\]"):
+        elude.Controller(robot, q0=ARM7_Q0, settings={"limits": {"velocity_scale": 1.5}})
+    planar = elude.Robot.builtin("planar_4r")
+    q4 = [0.0, 0.3, 0.868, 1.646]
+    with pytest.raises(ValueError, match="no velocity limit for joint1"):
+        elude.Controller(planar, task="planar", q0=q4)
+    elude.Controller(planar, task="planar", q0=q4, settings={"limits": {"unbounded_velocity": True}})
+    c = elude.Controller(robot, q0=ARM7_Q0, settings={"limits": {"acceleration": [15.0] * 7, "jerk": [7500.0] * 7}})
+    acceleration, jerk = c.rate_limits
+    assert np.all(acceleration == 15.0) and np.all(jerk == 7500.0)
+
+
+def test_all_four_limits_hold_by_backward_differences():
+    robot = elude.Robot.builtin("arm7")
+    a = np.array([15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0])
+    c = elude.Controller(robot, q0=ARM7_Q0, settings={"limits": {"acceleration": list(a), "jerk": list(500 * a)}})
+    lower, upper, v = c.limits
+    p0, R0 = c.tip
+    qs = [ARM7_Q0] * 3
+    for k in range(1500):
+        target = p0 + (0.2 if k > 200 else 0.0) * np.array([0.0, 1.0, 0.0])  # a 0.2 m jump
+        o = c.step(target, R0)
+        qs.append(o.q)
+        qd = (qs[-1] - qs[-2]) / c.dt
+        qdd = (qd - (qs[-2] - qs[-3]) / c.dt) / c.dt
+        qd1 = (qs[-2] - qs[-3]) / c.dt
+        qdd1 = (qd1 - (qs[-3] - qs[-4]) / c.dt) / c.dt
+        jerk = (qdd - qdd1) / c.dt
+        assert np.all((lower <= o.q) & (o.q <= upper)), k
+        assert np.all(np.abs(qd) <= v) and np.all(np.abs(qdd) <= a) and np.all(np.abs(jerk) <= 500 * a), k
+        assert np.allclose(o.qdd, qdd, rtol=1e-9, atol=1e-6)
+    assert o.status == "converged" and o.error < 1e-6, "the tip caught up with the jump"
 
 
 def test_reset_and_repr():

@@ -10,6 +10,7 @@ import elude
 from conftest import ARM7_Q0, REPO, cli
 
 ARM7_URDF = REPO / "robots" / "arm7.urdf"
+PANDA_Q0 = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 
 
 def cli_error(*args):
@@ -79,23 +80,23 @@ def test_wrong_lengths_and_non_finite_joints():
 def test_controller_configuration_errors():
     r = elude.Robot.builtin("arm7")
     with pytest.raises(ValueError, match="unknown variant `joint`, expected one of `planar`, `position`, `pose`"):
-        elude.Controller(r, task="joint")
+        elude.Controller(r, task="joint", q0=ARM7_Q0)
     with pytest.raises(ValueError, match="objective\\[0\\].*unknown variant `bogus`.*min_displacement"):
-        elude.Controller(r, objective=[{"kind": "bogus"}])
+        elude.Controller(r, objective=[{"kind": "bogus"}], q0=ARM7_Q0)
     with pytest.raises(ValueError, match=r"objective\[0\].mu has 3 values; the robot has 7 joints"):
-        elude.Controller(r, objective=[{"kind": "min_displacement", "mu": [1, 2, 3]}])
+        elude.Controller(r, objective=[{"kind": "min_displacement", "mu": [1, 2, 3]}], q0=ARM7_Q0)
     with pytest.raises(ValueError, match="settings: unknown field `dtt`, expected one of `dt`"):
-        elude.Controller(r, settings={"dtt": 0.001})
+        elude.Controller(r, settings={"dtt": 0.001}, q0=ARM7_Q0)
     with pytest.raises(ValueError, match="dt = -1: a finite tick period > 0"):
-        elude.Controller(r, settings={"dt": -1.0})
+        elude.Controller(r, settings={"dt": -1.0}, q0=ARM7_Q0)
     with pytest.raises(ValueError, match="eta"):
-        elude.Controller(r, settings={"solver": {"eta": 3.0}})
+        elude.Controller(r, settings={"solver": {"eta": 3.0}}, q0=ARM7_Q0)
     with pytest.raises(ValueError, match="q0: expected length 7, got 2"):
         elude.Controller(r, q0=[0.0, 0.0])
     with pytest.raises(ValueError, match="q0: q\\[0\\] = inf"):
         elude.Controller(r, q0=[np.inf] + [0.0] * 6)
     with pytest.raises(ValueError, match="obstacles.*unknown field `radius`"):
-        elude.Controller(r, obstacles=[{"shape": {"kind": "sphere", "radius": 0.1}}])
+        elude.Controller(r, obstacles=[{"shape": {"kind": "sphere", "radius": 0.1}}], q0=ARM7_Q0)
 
 
 def test_controller_step_errors():
@@ -128,8 +129,8 @@ def test_obstacles_need_link_radii_on_urdfs_without_them():
     r = elude.Robot.from_urdf(urdf, "panda_hand_tcp", root="panda_link0")
     ball = {"shape": {"kind": "sphere", "r": 0.05}, "pose": {"xyz": [1.0, 1.0, 1.0]}}
     with pytest.raises(ValueError, match="no collision radius for link"):
-        elude.Controller(r, obstacles=[ball])
-    elude.Controller(r, obstacles=[ball], settings={"link_radius": 0.06})
+        elude.Controller(r, obstacles=[ball], q0=PANDA_Q0)
+    elude.Controller(r, obstacles=[ball], settings={"link_radius": 0.06}, q0=PANDA_Q0)
 
 
 def test_python_exceptions_inside_a_term_reach_the_caller():

@@ -119,6 +119,6 @@ def test_bad_srdf_link_and_bad_settings_raise_value_error(tmp_path):
     c = elude.Controller(robot, task="position", settings={"self_collision": {}}, q0=Q0)
     assert "base – tool" not in c.self_pairs and "base – link7" in c.self_pairs
     with pytest.raises(ValueError, match="unknown field `avoids`, expected one of `avoid`, `weight`"):
-        elude.Controller(robot, settings={"self_collision": {"avoids": True}})
+        elude.Controller(robot, settings={"self_collision": {"avoids": True}}, q0=Q0)
     with pytest.raises(ValueError, match="self_collision.margin = -0.1"):
-        elude.Controller(robot, settings={"self_collision": {"margin": -0.1}})
+        elude.Controller(robot, settings={"self_collision": {"margin": -0.1}}, q0=Q0)

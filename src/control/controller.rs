@@ -138,8 +138,11 @@ struct SensedObstacle {
 const ROOTS: usize = 3;
 
 /// Task residual `‖ε‖₂` [m, rad] up to which the braking-curve approach to the solution is the
-/// command as it is (it closes the rest on the next ticks); above it, the limited step corrects the
-/// task from the approach within the box.
+/// command as it is (it closes the rest on the next ticks), as it is too while it does not raise the
+/// residual of the last command (a target that jumped: the approach closes the gap without the
+/// chatter of a position-level correction); otherwise (the solution runs off in the null space, e.g.
+/// an avoidance motion faster than the limits) the limited step corrects the task from the approach
+/// within the box, so that the task keeps priority.
 const APPROACH_TOLERANCE: f64 = 1e-4;
 
 /// Bisection steps of the obstacle guard (the step is pulled back to within 2⁻¹⁰ of the boundary).
@@ -164,6 +167,10 @@ pub struct Controller {
     /// The last converged solution of the extended model (valid when `ref_valid`).
     ref_prev: Vec<f64>,
     ref_valid: bool,
+    /// The solution's velocity of the approach (scratch).
+    velocity: Vec<f64>,
+    /// The task residual `‖ε‖₂` of the last command.
+    last_residual: f64,
     q_solve: Vec<f64>,
     /// Newton root estimates of the last [`ROOTS`] converged solutions, tick `j` in slot `j % ROOTS`.
     roots: Vec<f64>,
@@ -227,6 +234,8 @@ impl Controller {
             qdd: vec![0.0; n],
             ref_prev: q0.to_vec(),
             ref_valid: false,
+            velocity: vec![0.0; n],
+            last_residual: 0.0,
             q_solve: vec![0.0; n],
             roots: vec![0.0; ROOTS * n],
             offsets: vec![0.0; ROOTS * n],
@@ -390,6 +399,7 @@ impl Controller {
         self.qd.fill(0.0);
         self.qdd.fill(0.0);
         self.ref_valid = false;
+        self.last_residual = 0.0;
         self.rooted = 0;
         forward(&self.problem.chain, q, &mut self.frames);
         Ok(())
@@ -526,27 +536,34 @@ impl Controller {
     }
 
     /// The approach to the extended model's solution `q_solve` under acceleration limits, into
-    /// `self.q` (then clamped into the box). Joint `i` follows the solution, which moves at
-    /// `w = (q_solve,k − q_solve,k−1)/dt`, closing the gap `e = q_solve,k−1 − q_{k−1}` along the
-    /// braking curve of its acceleration limit `A` with a linear zone near the solution:
+    /// `self.q` (then clamped into the box). The solution moves at `w = (q_solve,k − q_solve,k−1)/dt`;
+    /// only its task part `w_T = (I − P) w` (`P = I − J⁺J`, the projector onto ker J at the solution)
+    /// is fed forward: along ker J the solution of the minimum-displacement objective follows the
+    /// arm itself, and feeding that part forward would sustain any null-space motion. Joint `i`
+    /// closes the gap `e = q_solve,k − w_T dt − q_{k−1}` along the braking curve of its
+    /// acceleration limit `A`, with a linear zone near the solution:
     ///
     /// ```text
-    /// q̇* = w + sign(e) · min(|e| / T,  √(A |e|)),   T = 2 dt + 4 A/J,   q_k = q_{k−1} + q̇* dt
+    /// q̇* = w_T + sign(e) · min(|e| / T,  √(A |e|)),   T = 2 dt + 4 A/J,   q_k = q_{k−1} + q̇* dt
     /// ```
     ///
     /// (`√(A |e|) = √(2 (A/2) |e|)`: half the acceleration budget closes the gap, the rest is left to
     /// the solution's own acceleration; `T` lets the jerk limit follow the linear zone). On the
-    /// solution (`e = 0`) the command is the solution, and once the gap has closed the solutions lie
-    /// in the box again: the solver's command, untouched. A position-level step would instead
-    /// accelerate towards the solution as hard as the box allows, overshoot it and chatter between
-    /// opposite accelerations.
+    /// solution (`e = 0`) the command is the solution; once the gap has closed the solutions lie in
+    /// the box again and are the command, untouched. A position-level step would instead accelerate
+    /// towards the solution as hard as the box allows, overshoot it and chatter between opposite
+    /// accelerations.
     fn approach_solution(&mut self) {
-        for i in 0..self.q.len() {
-            let (w, e) = if self.ref_valid {
-                ((self.q_solve[i] - self.ref_prev[i]) / self.dt, self.ref_prev[i] - self.q_prev[i])
-            } else {
-                (0.0, self.q_solve[i] - self.q_prev[i])
-            };
+        let n = self.q.len();
+        for i in 0..n {
+            self.work[i] = if self.ref_valid { (self.q_solve[i] - self.ref_prev[i]) / self.dt } else { 0.0 };
+        }
+        // work ← P w; the task part is w − P w (all of w when J is rank-deficient: P unknown).
+        self.velocity.copy_from_slice(&self.work);
+        let projected = self.solver.project_onto_kernel(&mut self.work);
+        for i in 0..n {
+            let w = if projected { self.velocity[i] - self.work[i] } else { self.velocity[i] };
+            let e = self.q_solve[i] - w * self.dt - self.q_prev[i];
             let (a, j) = (self.bounds.acceleration[i], self.bounds.jerk[i]);
             let horizon = 2.0 * self.dt + if a.is_finite() && j.is_finite() { 4.0 * a / j } else { 0.0 };
             let curve = if a.is_finite() { (a * e.abs()).sqrt() } else { f64::INFINITY };
@@ -662,6 +679,7 @@ impl Controller {
             if self.q_solve.iter().all(|v| v.is_finite()) {
                 self.q.copy_from_slice(&self.q_solve);
             }
+            self.last_residual = report.residual;
         } else {
             // The limited step from q_{k−1}, pulled towards the solution in the null space. Without a
             // converged solution, the inversion-free rule's iterate at N_max still guides the
@@ -672,20 +690,21 @@ impl Controller {
                 && report.residual < report.initial_residual
                 && self.q_solve.iter().all(|v| v.is_finite());
             let reference = if solved || progressed { Some(&self.q_solve[..]) } else { None };
-            // The limited step starts where the arm coasts to (q_{k−1} + q̇_{k−1} dt, at zero
-            // acceleration, clamped into the box): with acceleration limits the box is centred there,
-            // not at q_{k−1}.
+            // The limited step starts from q_{k−1} (clamped into the box) or, with acceleration limits,
+            // where the arm coasts to (q_{k−1} + q̇_{k−1} dt, at zero acceleration): the box is
+            // centred there.
+            let accelerated = self.bounds.acceleration.iter().any(|a| a.is_finite());
             for i in 0..self.q.len() {
-                self.q[i] = self.q_prev[i] + self.qd[i] * self.dt;
+                self.q[i] = self.q_prev[i] + if accelerated { self.qd[i] * self.dt } else { 0.0 };
             }
             let eps = self.solver.settings().eps_lim;
-            let out = if solved && self.bounds.acceleration.iter().any(|a| a.is_finite()) {
+            let out = if solved && accelerated {
                 // Under acceleration limits: the braking-curve approach to the solution; when that
                 // misses the task, the limited step from it, pulled towards it in the null space
                 // (the task keeps priority, the secondary motion is what gets limited).
                 self.approach_solution();
                 let out = self.saturation.outcome(&self.problem, &target, &self.bx, eps, &self.q);
-                if out.residual <= APPROACH_TOLERANCE {
+                if out.residual <= APPROACH_TOLERANCE.max(self.last_residual) {
                     out
                 } else {
                     self.guard_from.copy_from_slice(&self.q);
@@ -705,6 +724,7 @@ impl Controller {
                 self.saturation.solve(&self.problem, &target, &self.bx, reference, eps, &mut self.q)
             };
             limited = out.limited;
+            self.last_residual = out.residual;
             if !out.met {
                 // A solution exists but the limits keep the command from it: lagging. Newton found no
                 // solution within N_max corrections: unreachable (the tip still moves towards the

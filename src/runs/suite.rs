@@ -26,6 +26,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("s3d_jump_reach", include_str!("../../scenarios/s3d_jump_reach.toml")),
     ("arm7_pose_sphere", include_str!("../../scenarios/arm7_pose_sphere.toml")),
     ("arm7_start_ik", include_str!("../../scenarios/arm7_start_ik.toml")),
+    ("arm7_jump_turn", include_str!("../../scenarios/arm7_jump_turn.toml")),
     ("panda_pose_sphere", include_str!("../../scenarios/panda_pose_sphere.toml")),
     ("arm7_self_sweep", include_str!("../../scenarios/arm7_self_sweep.toml")),
     ("panda_self_sweep", include_str!("../../scenarios/panda_self_sweep.toml")),
