@@ -9,7 +9,7 @@ use crate::runs::report::Summary;
 
 /// The verdict on one scenario from the summaries of its runs (in the order they ran), e.g.
 /// `collision-free, minimum clearance 0.189 m; without avoidance it collides, −0.124 m; all joints
-/// within limits`.
+/// within their position and velocity limits`.
 ///
 /// The run named `avoid` (else the first run that is not `no_avoid`) is the reference; `no_avoid`
 /// is reported as what happens without avoidance; the other runs are listed after it with their
