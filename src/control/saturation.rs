@@ -45,6 +45,20 @@ use crate::scalar::{Dual64, Mat3};
 
 use super::limits::{Limited, TickBox};
 
+/// The limits whose sides of `bx` the joints of `q` lie on (to 1e-12 relative).
+fn sides(bx: &TickBox, q: &[f64]) -> Limited {
+    let mut limited = Limited::default();
+    for i in 0..q.len() {
+        let near = |b: f64| (q[i] - b).abs() <= 1e-12 * (1.0 + b.abs());
+        if near(bx.lo[i]) {
+            limited = limited.union(bx.side_flags(i, true));
+        } else if near(bx.hi[i]) {
+            limited = limited.union(bx.side_flags(i, false));
+        }
+    }
+    limited
+}
+
 /// Gauss–Newton iterations per tick at most.
 pub const MAX_ITERATIONS: usize = 20;
 
@@ -261,15 +275,7 @@ impl Saturation {
             }
         }
         // The limits that hold the result: the sides of the box its joints end on.
-        let mut limited = Limited { scaled, ..Limited::default() };
-        for i in 0..n {
-            let near = |b: f64| (q[i] - b).abs() <= 1e-12 * (1.0 + b.abs());
-            if near(bx.lo[i]) {
-                limited = limited.union(bx.side_flags(i, true));
-            } else if near(bx.hi[i]) {
-                limited = limited.union(bx.side_flags(i, false));
-            }
-        }
+        let limited = Limited { scaled, ..sides(bx, q) };
         Outcome { met: res < eps_lim, residual: res, limited, iterations }
     }
 
@@ -284,16 +290,7 @@ impl Saturation {
         q: &[f64],
     ) -> Outcome {
         let res = self.evaluate(problem, target, q);
-        let mut limited = Limited::default();
-        for i in 0..self.n {
-            let near = |b: f64| (q[i] - b).abs() <= 1e-12 * (1.0 + b.abs());
-            if near(bx.lo[i]) {
-                limited = limited.union(bx.side_flags(i, true));
-            } else if near(bx.hi[i]) {
-                limited = limited.union(bx.side_flags(i, false));
-            }
-        }
-        Outcome { met: res < eps_lim, residual: res, limited, iterations: 0 }
+        Outcome { met: res < eps_lim, residual: res, limited: sides(bx, q), iterations: 0 }
     }
 
     /// The step of the current saturated set into `self.dq` (see the module docs); `false` when the
