@@ -169,6 +169,8 @@ pub struct Controller {
     ref_valid: bool,
     /// The solution's velocity of the approach (scratch).
     velocity: Vec<f64>,
+    /// The approach point, the limited step's reference when it corrects the task from there.
+    approach: Vec<f64>,
     /// The task residual `‖ε‖₂` of the last command.
     last_residual: f64,
     q_solve: Vec<f64>,
@@ -235,6 +237,7 @@ impl Controller {
             ref_prev: q0.to_vec(),
             ref_valid: false,
             velocity: vec![0.0; n],
+            approach: vec![0.0; n],
             last_residual: 0.0,
             q_solve: vec![0.0; n],
             roots: vec![0.0; ROOTS * n],
@@ -707,18 +710,15 @@ impl Controller {
                 if out.residual <= APPROACH_TOLERANCE.max(self.last_residual) {
                     out
                 } else {
-                    self.guard_from.copy_from_slice(&self.q);
-                    let approach = std::mem::take(&mut self.guard_from);
-                    let out = self.saturation.solve(
+                    self.approach.copy_from_slice(&self.q);
+                    self.saturation.solve(
                         &self.problem,
                         &target,
                         &self.bx,
-                        Some(&approach),
+                        Some(&self.approach),
                         eps,
                         &mut self.q,
-                    );
-                    self.guard_from = approach;
-                    out
+                    )
                 }
             } else {
                 self.saturation.solve(&self.problem, &target, &self.bx, reference, eps, &mut self.q)
