@@ -521,13 +521,12 @@ impl Bounds {
 
     /// `max_i |q̇_i| / v_i` over the joints with a velocity limit (0 when none has one).
     pub fn velocity_ratio(&self, qd: &[f64]) -> f64 {
-        ratio(qd, &self.velocity)
+        qd.iter()
+            .zip(&self.velocity)
+            .filter(|(_, v)| v.is_finite())
+            .map(|(d, v)| d.abs() / v)
+            .fold(0.0, f64::max)
     }
-}
-
-/// `max_i |x_i| / l_i` over the entries with a finite limit `l_i` (0 when none has one).
-pub fn ratio(x: &[f64], limit: &[f64]) -> f64 {
-    x.iter().zip(limit).filter(|(_, l)| l.is_finite()).map(|(d, l)| d.abs() / l).fold(0.0, f64::max)
 }
 
 #[cfg(test)]
