@@ -31,6 +31,68 @@ pub fn null_space(jac: &DMatrix<f64>) -> Result<(DMatrix<f64>, usize)> {
     Ok((basis, rank))
 }
 
+/// [`null_space`] without allocation: the full SVD of an `m × n` matrix into buffers reserved once.
+pub struct NullSpace {
+    m: usize,
+    n: usize,
+    s: Vec<f64>,
+    /// The right singular vectors, `n × n` column-major.
+    v: Vec<f64>,
+    rank: usize,
+    mem: MemBuffer,
+}
+
+impl std::fmt::Debug for NullSpace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NullSpace").field("m", &self.m).field("n", &self.n).finish_non_exhaustive()
+    }
+}
+
+impl NullSpace {
+    /// A workspace for `m × n` matrices; all memory is reserved here.
+    pub fn new(m: usize, n: usize) -> Self {
+        use faer::linalg::svd::{ComputeSvdVectors, svd_scratch};
+        let req = svd_scratch::<f64>(
+            m,
+            n,
+            ComputeSvdVectors::No,
+            ComputeSvdVectors::Full,
+            Par::Seq,
+            Default::default(),
+        );
+        NullSpace { m, n, s: vec![0.0; m.min(n)], v: vec![0.0; n * n], rank: 0, mem: MemBuffer::new(req) }
+    }
+
+    /// The SVD of `jac` (`m × n`, column-major); returns the numerical rank as [`null_space`] does.
+    pub fn compute(&mut self, jac: &[f64]) -> Result<usize> {
+        use faer::linalg::svd::svd;
+        let (m, n) = (self.m, self.n);
+        if jac.len() != m * n || jac.iter().any(|v| !v.is_finite()) {
+            return Err(Error::parameter("jacobian", "non-finite entry", "finite entries"));
+        }
+        let a = MatRef::from_column_major_slice(jac, m, n);
+        let v = MatMut::from_column_major_slice_mut(&mut self.v, n, n);
+        let s = faer::diag::DiagMut::from_slice_mut(&mut self.s);
+        svd(a, s, None, Some(v), Par::Seq, MemStack::new(&mut self.mem), Default::default())
+            .map_err(|e| Error::parameter("jacobian", format!("{e:?}"), "an SVD that converges"))?;
+        let smax = self.s.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let tol = (m.max(n) as f64) * smax * f64::EPSILON;
+        self.rank = self.s.iter().filter(|v| v.abs() > tol).count();
+        Ok(self.rank)
+    }
+
+    /// Column `c` of the basis of the last [`NullSpace::compute`] (`c < n − rank`).
+    pub fn basis_column(&self, c: usize) -> &[f64] {
+        let j = self.rank + c;
+        &self.v[j * self.n..(j + 1) * self.n]
+    }
+
+    /// `n − rank` of the last [`NullSpace::compute`].
+    pub fn dim(&self) -> usize {
+        self.n - self.rank
+    }
+}
+
 /// A reusable, allocation-free LU (partial pivoting) solver for square systems of a fixed size.
 pub struct LuSolver {
     n: usize,

@@ -36,7 +36,7 @@
 use nalgebra::DMatrix;
 
 use crate::inverse::extended::{Derivatives, EvalContext, Extended, Problem};
-use crate::inverse::linalg::{LuSolver, null_space};
+use crate::inverse::linalg::{LuSolver, NullSpace};
 use crate::inverse::objective::SampleInfo;
 use crate::inverse::task::Target;
 
@@ -255,6 +255,8 @@ pub struct Solver {
     settings: Settings,
     ext: Extended,
     n0: DMatrix<f64>,
+    /// The SVD workspace of the basis refreshes.
+    kernel: NullSpace,
     lu: LuSolver,
     dq: Vec<f64>,
     q_try: Vec<f64>,
@@ -328,6 +330,7 @@ impl Solver {
             settings,
             ext: Extended::new(n, m),
             n0: DMatrix::zeros(n, n - m),
+            kernel: NullSpace::new(m, n),
             lu: LuSolver::new(n),
             dq: vec![0.0; n],
             q_try: vec![0.0; n],
@@ -393,12 +396,14 @@ impl Solver {
     }
 
     fn refresh_basis(&mut self, m: usize) -> crate::Result<()> {
-        let n = self.n0.nrows();
-        let jac = DMatrix::from_column_slice(m, n, self.ext.task_jacobian());
-        let (basis, _) = null_space(&jac)?;
+        debug_assert_eq!(self.ext.task_jacobian().len(), m * self.n0.nrows());
+        self.kernel.compute(self.ext.task_jacobian())?;
         let r = self.n0.ncols();
-        for c in 0..r.min(basis.ncols()) {
-            self.n0.set_column(c, &basis.column(c));
+        for c in 0..r.min(self.kernel.dim()) {
+            let col = self.kernel.basis_column(c);
+            for (i, v) in col.iter().enumerate() {
+                self.n0[(i, c)] = *v;
+            }
         }
         self.refreshes += 1;
         // A new basis changes the optimality rows of J_e: an old factor no longer approximates it.
