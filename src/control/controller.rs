@@ -18,7 +18,12 @@
 //!    box, pulled towards the solution in the null space: the task keeps priority, the optimisation
 //!    motion is what gets limited; when even that does not fit the task is scaled and the tip lags
 //!    ([`Status::Lagging`]), and a target out of reach leaves the tip at the nearest reachable point
-//!    ([`Status::Unreachable`]). The command is clamped into the box at the end, so
+//!    ([`Status::Unreachable`]). Under acceleration (and jerk) limits a converged solution outside
+//!    the box is approached by the cascade of `Controller::cascade_step` (the target's velocity
+//!    and the last error in the task directions, the solution's motion in the null space, each
+//!    stage within a share of the limits), then the task is corrected within the share of the box
+//!    the cascade left: a position-level step over the whole box would close every gap within one
+//!    tick and make the jerk-limited arm ring between opposite accelerations. The command is clamped into the box at the end, so
 //!    `q_min ≤ q_k ≤ q_max` and `|q_k − q_{k−1}| ≤ v_max dt` hold for every command of an enforced
 //!    controller, whatever the input.
 //!
@@ -36,7 +41,7 @@ use crate::kinematics::forward::{Frame, forward};
 use crate::scalar::{Vec3, axis_angle, mat_mul};
 
 use super::limits::{Bounds, LimitSettings, Limited, TickBox};
-use super::saturation::Saturation;
+use super::saturation::{Outcome, Saturation};
 
 pub use crate::avoidance::monitor::{Monitor, Observation};
 
@@ -137,13 +142,59 @@ struct SensedObstacle {
 /// Solutions kept for the extrapolated warm starts (the quadratic one needs three).
 const ROOTS: usize = 3;
 
-/// Task residual `‖ε‖₂` [m, rad] up to which the braking-curve approach to the solution is the
-/// command as it is (it closes the rest on the next ticks), as it is too while it does not raise the
-/// residual of the last command (a target that jumped: the approach closes the gap without the
-/// chatter of a position-level correction); otherwise (the solution runs off in the null space, e.g.
-/// an avoidance motion faster than the limits) the limited step corrects the task from the approach
-/// within the box, so that the task keeps priority.
-const APPROACH_TOLERANCE: f64 = 1e-4;
+/// The share of each joint's acceleration and jerk limits the cascade step of an accelerated
+/// controller may use (the rest is left to the task correction).
+const CASCADE_SHARE: f64 = 0.6;
+
+/// Scales `x` as a whole so that `|xᵢ| ≤ share · limitᵢ` for every joint with a finite limit (its
+/// direction kept); a non-finite `x` becomes 0. Returns whether `x` changed.
+fn scale_within(x: &mut [f64], limit: &[f64], share: f64) -> bool {
+    let mut s: f64 = 1.0;
+    for (v, l) in x.iter().zip(limit) {
+        if !v.is_finite() {
+            x.fill(0.0);
+            return true;
+        }
+        if l.is_finite() && v.abs() * s > share * l {
+            s = share * l / v.abs();
+        }
+    }
+    if s < 1.0 {
+        x.iter_mut().for_each(|v| *v *= s);
+    }
+    s < 1.0
+}
+
+/// Which limit a stage of the cascade step answers to.
+#[derive(Clone, Copy)]
+enum CascadePart {
+    Acceleration,
+    Jerk,
+}
+
+/// `x ← x + s y` with the largest `s ∈ [0, 1]` that keeps `|xᵢ + s yᵢ| ≤ share · limitᵢ` where `x`
+/// alone does; then `x` scaled as a whole ([`scale_within`]) if it still exceeds a limit. The task
+/// part `x` has priority over the null-space part `y`. Returns whether a limit scaled anything.
+fn add_within(x: &mut [f64], y: &[f64], limit: &[f64], share: f64) -> bool {
+    let mut s: f64 = 1.0;
+    for ((a, b), l) in x.iter().zip(y).zip(limit) {
+        let cap = share * l;
+        if !l.is_finite() || (a + b).abs() <= cap {
+            continue;
+        }
+        // |a + s b| ≤ cap on s ∈ [0, 1]: the root of the side b points to (none when |a| > cap).
+        let room = if *b > 0.0 { cap - a } else { cap + a };
+        s = s.min(if room > 0.0 { room / b.abs() } else { 0.0 });
+    }
+    let s = if s.is_finite() { s.max(0.0) } else { 0.0 };
+    for (a, b) in x.iter_mut().zip(y) {
+        *a += s * b;
+    }
+    scale_within(x, limit, share) || s < 1.0
+}
+
+/// Passes of the cascade step that add the joints the box holds to the held set.
+const HOLD_PASSES: usize = 3;
 
 /// Bisection steps of the obstacle guard (the step is pulled back to within 2⁻¹⁰ of the boundary).
 const GUARD_BISECTIONS: usize = 10;
@@ -155,6 +206,14 @@ pub struct Controller {
     solver: Solver,
     bounds: Bounds,
     bx: TickBox,
+    /// The part of the box the task correction of an accelerated controller may use.
+    polish: TickBox,
+    /// Joints the box holds in the cascade step.
+    held: Vec<bool>,
+    /// The task residual at the coast point and the least-norm steps of the cascade step.
+    eps_coast: [f64; 6],
+    delta_c: Vec<f64>,
+    delta_p: Vec<f64>,
     saturation: Saturation,
     dt: f64,
     timeout: f64,
@@ -191,6 +250,8 @@ pub struct Controller {
     guard_h_prev: Vec<Option<f64>>,
     guard_h: Vec<Option<f64>>,
     target: Target,
+    /// The target of the last tick (the one the last command was solved for).
+    prev_target: Target,
     obstacles: Vec<SensedObstacle>,
     poses: Vec<Pose>,
     monitor: Option<Box<dyn Monitor>>,
@@ -226,6 +287,11 @@ impl Controller {
             solver,
             bounds,
             bx: TickBox::new(n),
+            polish: TickBox::new(n),
+            held: vec![false; n],
+            eps_coast: [0.0; 6],
+            delta_c: vec![0.0; n],
+            delta_p: vec![0.0; n],
             saturation: Saturation::new(n, m),
             dt,
             timeout: settings.sensor_timeout,
@@ -251,6 +317,7 @@ impl Controller {
             guard_h: vec![None; n_terms],
             frames,
             target,
+            prev_target: target,
             obstacles: vec![],
             poses: vec![],
             monitor: None,
@@ -538,42 +605,135 @@ impl Controller {
         self.rooted = (self.rooted + 1).min(ROOTS);
     }
 
-    /// The approach to the extended model's solution `q_solve` under acceleration limits, into
-    /// `self.q` (then clamped into the box). The solution moves at `w = (q_solve,k − q_solve,k−1)/dt`;
-    /// only its task part `w_T = (I − P) w` (`P = I − J⁺J`, the projector onto ker J at the solution)
-    /// is fed forward: along ker J the solution of the minimum-displacement objective follows the
-    /// arm itself, and feeding that part forward would sustain any null-space motion. Joint `i`
-    /// closes the gap `e = q_solve,k − w_T dt − q_{k−1}` along the braking curve of its
-    /// acceleration limit `A`, with a linear zone near the solution:
+    /// The step towards the extended model's solution `q*` under acceleration limits, into `self.q`
+    /// (then clamped into the box): the jerk-coast point `c = q_{k−1} + q̇_{k−1} dt + q̈_{k−1} dt²`
+    /// (the arm keeps its acceleration) plus a jerk `j` from a cascade that steers the arm's
+    /// velocity. With `P = I − D⁺D` the projector onto ker D at `q_{k−1}` (the arm, not the
+    /// solution: a solution that ran off along a curved self-motion manifold has other task
+    /// directions) and `Δ_j = −D⁺ ε(q_{k−1}; x_d,j)` the least-norm step that removes the task
+    /// residual for the target of tick `j`,
     ///
     /// ```text
-    /// q̇* = w_T + sign(e) · min(|e| / T,  √(A |e|)),   T = 2 dt + 4 A/J,   q_k = q_{k−1} + q̇* dt
+    /// v*_N = P (q* − q_{k−1}) / dt                            null space: the solution's motion
+    /// v*_T = (Δ_k − Δ_{k−1}) / dt + b Δ_{k−1} / T_p           task: the target's velocity, and the
+    ///                                                         last command's error closed in T_p
+    /// a*   = (v*_T + s v*_N − q̇_{k−1}) / T_v                 the velocity approached in T_v
+    /// j    = (a* − q̈_{k−1}) / dt
+    /// q    = c + j dt³
     /// ```
     ///
-    /// (`√(A |e|) = √(2 (A/2) |e|)`: half the acceleration budget closes the gap, the rest is left to
-    /// the solution's own acceleration; `T` lets the jerk limit follow the linear zone). On the
-    /// solution (`e = 0`) the command is the solution; once the gap has closed the solutions lie in
-    /// the box again and are the command, untouched. A position-level step would instead accelerate
-    /// towards the solution as hard as the box allows, overshoot it and chatter between opposite
-    /// accelerations.
-    fn approach_solution(&mut self) {
+    /// with `T_v = max(2 A/J, 2 dt)` (the acceleration ramps down as the velocity arrives without
+    /// touching the jerk limit), `T_p = 4 T_v` (a critically damped approach: `ζ = ½ √(T_p/T_v) =
+    /// 1`) and `b ≤ 1` the common factor that keeps the gap's velocity below every joint's braking
+    /// velocity `√(s_c A |Δ|)`. Along ker D the minimum-displacement solution is anchored at the arm,
+    /// so `q* − q_{k−1}` is a velocity there, not a gap. The velocity, acceleration and jerk stages
+    /// each scale the null-space part first (`s`, the task keeps priority), then the whole, so that
+    /// every joint stays within its velocity limit and within `s_c` = [`CASCADE_SHARE`] of its
+    /// acceleration and jerk limits; the rest of the box is left to the task correction that
+    /// follows. A joint the box would move (a position limit, braking) is held and the pass is
+    /// repeated with it out of the null space (`D` without its column: saturation in the null space).
+    /// Returns the limits that scaled a stage or held a joint.
+    fn cascade_step(&mut self) -> Limited {
         let n = self.q.len();
+        let dt = self.dt;
+        let mut horizon = 2.0 * dt;
         for i in 0..n {
-            self.work[i] = if self.ref_valid { (self.q_solve[i] - self.ref_prev[i]) / self.dt } else { 0.0 };
-        }
-        // work ← P w; the task part is w − P w (all of w when J is rank-deficient: P unknown).
-        self.velocity.copy_from_slice(&self.work);
-        let projected = self.solver.project_onto_kernel(&mut self.work);
-        for i in 0..n {
-            let w = if projected { self.velocity[i] - self.work[i] } else { self.velocity[i] };
-            let e = self.q_solve[i] - w * self.dt - self.q_prev[i];
             let (a, j) = (self.bounds.acceleration[i], self.bounds.jerk[i]);
-            let horizon = 2.0 * self.dt + if a.is_finite() && j.is_finite() { 4.0 * a / j } else { 0.0 };
-            let curve = if a.is_finite() { (a * e.abs()).sqrt() } else { f64::INFINITY };
-            let v = w + e.signum() * (e.abs() / horizon).min(curve);
-            self.q[i] = self.q_prev[i] + if v.is_finite() { v * self.dt } else { 0.0 };
+            if a.is_finite() && j.is_finite() && j > 0.0 {
+                horizon = horizon.max(2.0 * a / j);
+            }
         }
-        self.bx.clamp(&mut self.q);
+        let gap_time = 4.0 * horizon;
+        // Joints the box holds leave the null space (saturation in the null space): the others
+        // carry the null-space motion along ker D_W, and the task correction takes them over.
+        self.held.fill(false);
+        let coast =
+            self.saturation.residual_at(&self.problem, &self.target, &self.q_prev, &mut self.eps_coast);
+        let mut kernel = coast && self.saturation.kernel_at(&self.problem, &self.prev_target, &self.q_prev);
+        let mut scaled = Limited::default();
+        for _ in 0..HOLD_PASSES {
+            scaled = self.cascade_pass(kernel, horizon, gap_time);
+            let mut more = false;
+            for i in 0..n {
+                if !self.held[i] && (self.q[i] < self.bx.lo[i] || self.q[i] > self.bx.hi[i]) {
+                    self.held[i] = true;
+                    more = true;
+                }
+            }
+            if !more || !kernel {
+                break;
+            }
+            kernel = self.saturation.hold_in_kernel(&self.held);
+        }
+        scaled.union(self.bx.clamp(&mut self.q))
+    }
+
+    /// One pass of [`Controller::cascade_step`] with the kernel projector prepared (`kernel`).
+    fn cascade_pass(&mut self, kernel: bool, horizon: f64, gap_time: f64) -> Limited {
+        let n = self.q.len();
+        let dt = self.dt;
+        // work ← v*_N = P (q* − q_{k−1}) / dt.
+        for i in 0..n {
+            self.work[i] = self.q_solve[i] - self.q_prev[i];
+        }
+        if !(kernel && self.saturation.project(&mut self.work)) {
+            self.work.fill(0.0);
+        }
+        // velocity ← v*_T = (Δ_k − Δ_{k−1})/dt + Δ_{k−1}/T_p, with Δ_j the least-norm step at q_{k−1}
+        // that removes the task residual for the target of tick j: their difference maps the
+        // target's velocity (matched), Δ_{k−1} is the last command's own error (closed in T_p).
+        let eps_p = self.saturation.kernel_residual();
+        self.saturation.least_norm_step(&self.eps_coast, &mut self.delta_c);
+        self.saturation.least_norm_step(&eps_p, &mut self.delta_p);
+        // The gap's velocity is at most the braking velocity √(2 (s A / 2) |Δ|) of every joint (a
+        // common factor: the direction is kept), so that a large gap is closed without overshoot.
+        let mut brake: f64 = 1.0;
+        for i in 0..n {
+            let (a, g) = (self.bounds.acceleration[i], self.delta_p[i].abs());
+            if a.is_finite() && g > 0.0 {
+                brake = brake.min((CASCADE_SHARE * a * g).sqrt() / (g / gap_time));
+            }
+        }
+        for i in 0..n {
+            self.velocity[i] = (self.delta_c[i] - self.delta_p[i]) / dt + brake * self.delta_p[i] / gap_time;
+            self.work[i] /= dt;
+        }
+        let velocity = add_within(&mut self.velocity, &self.work, &self.bounds.velocity, 1.0);
+        // a* = (v* − q̇)/T_v: its task and null-space parts, the null-space part scaled first.
+        for i in 0..n {
+            self.work[i] = (self.velocity[i] - self.qd[i]) / horizon;
+        }
+        let acceleration = self.split_into(CascadePart::Acceleration, kernel);
+        // j = (a* − q̈)/dt, likewise.
+        for i in 0..n {
+            self.work[i] = (self.velocity[i] - self.qdd[i]) / dt;
+        }
+        let jerk = self.split_into(CascadePart::Jerk, kernel);
+        for i in 0..n {
+            let c = self.q_prev[i] + self.qd[i] * dt + self.qdd[i] * dt * dt;
+            let step = self.velocity[i] * dt * dt * dt;
+            self.q[i] = c + if step.is_finite() { step } else { 0.0 };
+        }
+        Limited { velocity, acceleration, jerk, ..Limited::default() }
+    }
+
+    /// Splits `self.work` into its task part (into `self.velocity`) and its null-space part, and
+    /// recombines them with the null-space part scaled first so that every joint stays within
+    /// [`CASCADE_SHARE`] of its `part` limit (`self.velocity` leaves as the result).
+    fn split_into(&mut self, part: CascadePart, kernel: bool) -> bool {
+        self.velocity.copy_from_slice(&self.work);
+        if kernel && self.saturation.project(&mut self.work) {
+            for (v, w) in self.velocity.iter_mut().zip(&self.work) {
+                *v -= w;
+            }
+        } else {
+            self.work.fill(0.0);
+        }
+        let limit = match part {
+            CascadePart::Acceleration => &self.bounds.acceleration,
+            CascadePart::Jerk => &self.bounds.jerk,
+        };
+        add_within(&mut self.velocity, &self.work, limit, CASCADE_SHARE)
     }
 
     /// Each term's `max hᵢ` at `guard_q` into `out` (frames into `self.guard_frames`).
@@ -705,20 +865,32 @@ impl Controller {
                 // Under acceleration limits: the braking-curve approach to the solution; when that
                 // misses the task, the limited step from it, pulled towards it in the null space
                 // (the task keeps priority, the secondary motion is what gets limited).
-                self.approach_solution();
-                let out = self.saturation.outcome(&self.problem, &target, &self.bx, eps, &self.q);
-                if out.residual <= APPROACH_TOLERANCE.max(self.last_residual) {
-                    out
-                } else {
-                    self.approach.copy_from_slice(&self.q);
-                    self.saturation.solve(
-                        &self.problem,
-                        &target,
-                        &self.bx,
-                        Some(&self.approach),
-                        eps,
-                        &mut self.q,
-                    )
+                let held = self.cascade_step();
+                // The task correction from the cascade's point, within the share of the box the
+                // cascade left (a correction over the whole box would close a gap within one tick
+                // and make the jerk-limited arm ring between opposite accelerations), or within the
+                // whole box when the box held a joint of the cascade's point (the other joints then
+                // take over its share of the task).
+                let share = if self.held.iter().any(|h| *h) { 1.0 } else { 1.0 - CASCADE_SHARE };
+                for i in 0..self.q.len() {
+                    let half = share * 0.5 * (self.bx.hi[i] - self.bx.lo[i]);
+                    self.polish.lo[i] = self.bx.lo[i].max(self.q[i] - half);
+                    self.polish.hi[i] = self.bx.hi[i].min(self.q[i] + half);
+                }
+                self.approach.copy_from_slice(&self.q);
+                let out = self.saturation.solve(
+                    &self.problem,
+                    &target,
+                    &self.polish,
+                    Some(&self.approach),
+                    eps,
+                    &mut self.q,
+                );
+                // The limits that hold the command: those that held the cascade's point, and the real
+                // box's sides the result lies on (the clamp below).
+                Outcome {
+                    limited: held.union(Limited { scaled: out.limited.scaled, ..Limited::default() }),
+                    ..out
                 }
             } else {
                 self.saturation.solve(&self.problem, &target, &self.bx, reference, eps, &mut self.q)
@@ -761,6 +933,7 @@ impl Controller {
             Some(f) => self.frames.copy_from_slice(f),
             None => forward(&self.problem.chain, &self.q, &mut self.frames),
         }
+        self.prev_target = target;
         let error = self.problem.task.error(&target, &self.frames[n]);
         let check = self.problem.objective.check(&TermContext {
             q: &self.q,

@@ -113,6 +113,13 @@ pub struct Saturation {
     null: Vec<f64>,
     /// Whether the current solve has a reference solution.
     pull: bool,
+    /// `D` and the factor of `D Dᵀ + λ₀² I` of [`Saturation::kernel_at`].
+    kernel_d: Vec<f64>,
+    kernel_factor: [f64; 36],
+    kernel_ok: bool,
+    kernel_held: Vec<bool>,
+    kernel_full: Vec<f64>,
+    kernel_eps: [f64; 6],
 }
 
 impl Saturation {
@@ -134,6 +141,12 @@ impl Saturation {
             q_old: vec![0.0; n],
             null: vec![0.0; n],
             pull: false,
+            kernel_d: vec![0.0; m * n],
+            kernel_factor: [0.0; 36],
+            kernel_ok: false,
+            kernel_held: vec![false; n],
+            kernel_full: vec![0.0; m * n],
+            kernel_eps: [0.0; 6],
         }
     }
 
@@ -277,6 +290,103 @@ impl Saturation {
         // The limits that hold the result: the sides of the box its joints end on.
         let limited = Limited { scaled, ..sides(bx, q) };
         Outcome { met: res < eps_lim, residual: res, limited, iterations }
+    }
+
+    /// Prepares [`Saturation::project`] at `q`: the task Jacobian `D` there and the factor of
+    /// `D Dᵀ + λ₀² I`. Returns `false` (and projections leave vectors unchanged) when it cannot be
+    /// factored or is not finite.
+    pub fn kernel_at(&mut self, problem: &Problem, target: &Target, q: &[f64]) -> bool {
+        self.kernel_ok = false;
+        if !self.evaluate(problem, target, q).is_finite() {
+            return false;
+        }
+        self.kernel_d.copy_from_slice(&self.d);
+        self.kernel_full.copy_from_slice(&self.d);
+        self.kernel_eps = self.eps;
+        self.kernel_held.fill(false);
+        self.factor_kernel()
+    }
+
+    /// `ε` at `q` into `eps` (the first m entries); `false` when it is not finite.
+    pub fn residual_at(&mut self, problem: &Problem, target: &Target, q: &[f64], eps: &mut [f64; 6]) -> bool {
+        let ok = self.evaluate(problem, target, q).is_finite();
+        *eps = self.eps;
+        ok
+    }
+
+    /// `ε` at the configuration of the last [`Saturation::kernel_at`].
+    pub fn kernel_residual(&self) -> [f64; 6] {
+        self.kernel_eps
+    }
+
+    /// `out ← −D_Wᵀ (D_W D_Wᵀ)⁻¹ eps`: the least-norm joint step that removes the task residual
+    /// `eps` to first order, with the projector's Jacobian (held joints left out); `false` (out = 0)
+    /// without one.
+    pub fn least_norm_step(&self, eps: &[f64; 6], out: &mut [f64]) -> bool {
+        out.fill(0.0);
+        if !self.kernel_ok {
+            return false;
+        }
+        let (n, m) = (self.n, self.m);
+        let mut y = *eps;
+        cholesky_apply(&self.kernel_factor, m, &mut y);
+        for (j, o) in out.iter_mut().enumerate().take(n) {
+            *o = -(0..m).map(|r| self.kernel_d[r + m * j] * y[r]).sum::<f64>();
+        }
+        true
+    }
+
+    /// [`Saturation::kernel_at`]'s projection again, with the joints of `held` held (their columns
+    /// of `D` zeroed: projections then vanish on them and move the others along ker D_W).
+    pub fn hold_in_kernel(&mut self, held: &[bool]) -> bool {
+        let (n, m) = (self.n, self.m);
+        self.kernel_held.copy_from_slice(held);
+        for j in 0..n {
+            for r in 0..m {
+                self.kernel_d[r + m * j] = if held[j] { 0.0 } else { self.kernel_full[r + m * j] };
+            }
+        }
+        self.factor_kernel()
+    }
+
+    fn factor_kernel(&mut self) -> bool {
+        let (n, m) = (self.n, self.m);
+        self.kernel_ok = false;
+        let mut a = [0.0; 36];
+        for r in 0..m {
+            for c in 0..m {
+                a[r * 6 + c] =
+                    (0..n).map(|j| self.kernel_d[r + m * j] * self.kernel_d[c + m * j]).sum::<f64>();
+            }
+            a[r * 6 + r] += LAMBDA0_SQ;
+        }
+        self.kernel_ok = cholesky_factor(&mut a, m);
+        self.kernel_factor = a;
+        self.kernel_ok
+    }
+
+    /// `v ← (I − Dᵀ (D Dᵀ)⁻¹ D) v`: the projection onto ker D at the configuration of the last
+    /// [`Saturation::kernel_at`]; `false` (v unchanged) without one.
+    pub fn project(&self, v: &mut [f64]) -> bool {
+        if !self.kernel_ok {
+            return false;
+        }
+        let (n, m) = (self.n, self.m);
+        let d = &self.kernel_d;
+        for (vj, h) in v.iter_mut().zip(&self.kernel_held) {
+            if *h {
+                *vj = 0.0;
+            }
+        }
+        let mut y = [0.0; 6];
+        for (r, yr) in y.iter_mut().enumerate().take(m) {
+            *yr = (0..n).map(|j| d[r + m * j] * v[j]).sum::<f64>();
+        }
+        cholesky_apply(&self.kernel_factor, m, &mut y);
+        for (j, vj) in v.iter_mut().enumerate() {
+            *vj -= (0..m).map(|r| d[r + m * j] * y[r]).sum::<f64>();
+        }
+        true
     }
 
     /// The outcome of the command `q` (inside `bx`) without a limited step: whether it meets the task
