@@ -22,20 +22,36 @@ fn guaranteed_margin_has_no_false_safe_point() {
     assert_no_false_safe(&config);
 }
 
-#[test]
-fn guaranteed_margin_has_no_false_safe_point_on_superquadrics_themselves() {
-    // Ellipse, ellipsoid, cone frustum: the true shape is the superquadric, distances by dense
-    // sampling of its surface checked by the support-map lower bound.
+/// The ellipse, the ellipsoid and the cone frustum: the true shape is the superquadric, distances
+/// by dense sampling of its surface checked by the support-map lower bound (one test per shape, so
+/// that the three run in parallel).
+fn assert_no_false_safe_on_superquadric(index: usize) {
+    let cases: Vec<_> = StudyConfig::default().cases.into_iter().filter(|c| c.exact.is_none()).collect();
+    assert_eq!(cases.len(), 3);
     let config = StudyConfig {
         samples: 1_000_000,
         modes: vec![MarginMode::Guaranteed],
         box_margin_factor: 1.05,
         scatter_points: 0,
-        cases: StudyConfig::default().cases.into_iter().filter(|c| c.exact.is_none()).collect(),
+        cases: vec![cases[index].clone()],
         ..StudyConfig::default()
     };
-    assert_eq!(config.cases.len(), 3);
     assert_no_false_safe(&config);
+}
+
+#[test]
+fn guaranteed_margin_has_no_false_safe_point_on_the_first_superquadric() {
+    assert_no_false_safe_on_superquadric(0);
+}
+
+#[test]
+fn guaranteed_margin_has_no_false_safe_point_on_the_second_superquadric() {
+    assert_no_false_safe_on_superquadric(1);
+}
+
+#[test]
+fn guaranteed_margin_has_no_false_safe_point_on_the_third_superquadric() {
+    assert_no_false_safe_on_superquadric(2);
 }
 
 fn assert_no_false_safe(config: &StudyConfig) {
