@@ -223,12 +223,9 @@ pub struct Controller {
     qd: Vec<f64>,
     /// Backward-difference acceleration of the last command, `(q̇_k − q̇_{k−1})/dt`.
     qdd: Vec<f64>,
-    /// The last converged solution of the extended model (valid when `ref_valid`).
-    ref_prev: Vec<f64>,
-    ref_valid: bool,
-    /// The solution's velocity of the approach (scratch).
+    /// The stages of the cascade step: velocity, acceleration, jerk (scratch).
     velocity: Vec<f64>,
-    /// The approach point, the limited step's reference when it corrects the task from there.
+    /// The cascade step's point, the reference of the task correction from it (scratch).
     approach: Vec<f64>,
     /// The task residual `‖ε‖₂` of the last command.
     last_residual: f64,
@@ -300,8 +297,6 @@ impl Controller {
             q_prev: q0.to_vec(),
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
-            ref_prev: q0.to_vec(),
-            ref_valid: false,
             velocity: vec![0.0; n],
             approach: vec![0.0; n],
             last_residual: 0.0,
@@ -468,7 +463,6 @@ impl Controller {
         self.q_prev.copy_from_slice(q);
         self.qd.fill(0.0);
         self.qdd.fill(0.0);
-        self.ref_valid = false;
         self.last_residual = 0.0;
         self.rooted = 0;
         forward(&self.problem.chain, q, &mut self.frames);
@@ -919,10 +913,6 @@ impl Controller {
             }
         }
         self.record_root(k, solved);
-        if solved {
-            self.ref_prev.copy_from_slice(&self.q_solve);
-        }
-        self.ref_valid = solved;
         for i in 0..self.q.len() {
             let qd = (self.q[i] - self.q_prev[i]) / self.dt;
             self.qdd[i] = (qd - self.qd[i]) / self.dt;

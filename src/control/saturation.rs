@@ -389,20 +389,6 @@ impl Saturation {
         true
     }
 
-    /// The outcome of the command `q` (inside `bx`) without a limited step: whether it meets the task
-    /// and which sides of the box its joints lie on.
-    pub fn outcome(
-        &mut self,
-        problem: &Problem,
-        target: &Target,
-        bx: &TickBox,
-        eps_lim: f64,
-        q: &[f64],
-    ) -> Outcome {
-        let res = self.evaluate(problem, target, q);
-        Outcome { met: res < eps_lim, residual: res, limited: sides(bx, q), iterations: 0 }
-    }
-
     /// The step of the current saturated set into `self.dq` (see the module docs); `false` when the
     /// damped system cannot be solved.
     fn step_with_saturation(&mut self, q: &[f64], res: f64) -> bool {
