@@ -33,7 +33,7 @@
 
 use crate::avoidance::obstacle::motion::Pose;
 use crate::error::{Error, Result};
-use crate::inverse::extended::Problem;
+use crate::inverse::extended::{EvalContext, Extended, Problem};
 use crate::inverse::objective::{SampleInfo, TermContext};
 use crate::inverse::solver::{Report, Settings, Solver, Status, WarmStart};
 use crate::inverse::task::{Target, TaskError};
@@ -193,6 +193,9 @@ fn add_within(x: &mut [f64], y: &[f64], limit: &[f64], share: f64) -> bool {
     scale_within(x, limit, share) || s < 1.0
 }
 
+/// The task residual [m, rad] up to which an unconverged iterate guides the cascade step.
+const NEAR_TASK: f64 = 1e-4;
+
 /// Passes of the cascade step that add the joints the box holds to the held set.
 const HOLD_PASSES: usize = 3;
 
@@ -210,8 +213,11 @@ pub struct Controller {
     polish: TickBox,
     /// Joints the box holds in the cascade step.
     held: Vec<bool>,
+    /// The objective's gradient at `q_{k−1}` for the evasion point.
+    evade: Extended,
     /// The task residual at the coast point and the least-norm steps of the cascade step.
     eps_coast: [f64; 6],
+    eps_last: [f64; 6],
     delta_c: Vec<f64>,
     delta_p: Vec<f64>,
     saturation: Saturation,
@@ -286,7 +292,9 @@ impl Controller {
             bx: TickBox::new(n),
             polish: TickBox::new(n),
             held: vec![false; n],
+            evade: Extended::new(n, m),
             eps_coast: [0.0; 6],
+            eps_last: [0.0; 6],
             delta_c: vec![0.0; n],
             delta_p: vec![0.0; n],
             saturation: Saturation::new(n, m),
@@ -602,10 +610,11 @@ impl Controller {
     /// The step towards the extended model's solution `q*` under acceleration limits, into `self.q`
     /// (then clamped into the box): the jerk-coast point `c = q_{k−1} + q̇_{k−1} dt + q̈_{k−1} dt²`
     /// (the arm keeps its acceleration) plus a jerk `j` from a cascade that steers the arm's
-    /// velocity. With `P = I − D⁺D` the projector onto ker D at `q_{k−1}` (the arm, not the
-    /// solution: a solution that ran off along a curved self-motion manifold has other task
-    /// directions) and `Δ_j = −D⁺ ε(q_{k−1}; x_d,j)` the least-norm step that removes the task
-    /// residual for the target of tick `j`,
+    /// velocity. With `P = I − D⁺D` the projector onto ker D at the velocity-coast point
+    /// `q_{k−1} + q̇_{k−1} dt` (where the arm's velocity applies next: not at the solution, which may
+    /// have run off along a curved self-motion manifold whose task directions differ) and
+    /// `Δ_j = −D⁺ ε(q_{k−1}; x_d,j)` the least-norm step that removes the task residual at the arm
+    /// for the target of tick `j`,
     ///
     /// ```text
     /// v*_N = P (q* − q_{k−1}) / dt                            null space: the solution's motion
@@ -642,8 +651,17 @@ impl Controller {
         // carry the null-space motion along ker D_W, and the task correction takes them over.
         self.held.fill(false);
         let coast =
-            self.saturation.residual_at(&self.problem, &self.target, &self.q_prev, &mut self.eps_coast);
-        let mut kernel = coast && self.saturation.kernel_at(&self.problem, &self.prev_target, &self.q_prev);
+            self.saturation.residual_at(&self.problem, &self.target, &self.q_prev, &mut self.eps_coast)
+                && self.saturation.residual_at(
+                    &self.problem,
+                    &self.prev_target,
+                    &self.q_prev,
+                    &mut self.eps_last,
+                );
+        for i in 0..n {
+            self.approach[i] = self.q_prev[i] + self.qd[i] * dt;
+        }
+        let mut kernel = coast && self.saturation.kernel_at(&self.problem, &self.target, &self.approach);
         let mut scaled = Limited::default();
         for _ in 0..HOLD_PASSES {
             scaled = self.cascade_pass(kernel, horizon, gap_time);
@@ -676,7 +694,7 @@ impl Controller {
         // velocity ← v*_T = (Δ_k − Δ_{k−1})/dt + Δ_{k−1}/T_p, with Δ_j the least-norm step at q_{k−1}
         // that removes the task residual for the target of tick j: their difference maps the
         // target's velocity (matched), Δ_{k−1} is the last command's own error (closed in T_p).
-        let eps_p = self.saturation.kernel_residual();
+        let eps_p = self.eps_last;
         self.saturation.least_norm_step(&self.eps_coast, &mut self.delta_c);
         self.saturation.least_norm_step(&eps_p, &mut self.delta_p);
         // The gap's velocity is at most the braking velocity √(2 (s A / 2) |Δ|) of every joint (a
@@ -728,6 +746,42 @@ impl Controller {
             CascadePart::Jerk => &self.bounds.jerk,
         };
         add_within(&mut self.velocity, &self.work, limit, CASCADE_SHARE)
+    }
+
+    /// The evasion point into `self.q_solve` when the extended model found no solution while the arm
+    /// is inside a constraint's margin (a barrier's optimality rows cannot vanish there, and Newton's
+    /// iterates need not stay near the task): `q_{k−1} − s P ∇φ(q_{k−1}) dt`, the objective's descent
+    /// along ker D at the arm (dominated by the violated barrier, so away from the obstacle), with
+    /// `s` the factor that moves the fastest joint at its velocity limit (1 rad/s without one). The
+    /// cascade step then follows it within the limits: the arm evades instead of freezing. Returns
+    /// `false` when there is no such point (no violated term, a non-finite gradient, no projector).
+    fn evasion_point(&mut self, target: &Target, t: f64) -> bool {
+        self.guard_q.copy_from_slice(&self.q_prev);
+        self.h_terms(t, true);
+        if !self.guard_h_prev.iter().flatten().any(|h| *h >= 0.0) {
+            return false;
+        }
+        self.evade.set_derivatives(self.solver.extended().derivatives());
+        let ctx = EvalContext { target, q_prev: &self.q_prev, t };
+        self.evade.first_order(&self.problem, &ctx, &self.q_prev);
+        self.work.copy_from_slice(self.evade.gradient());
+        if self.work.iter().any(|g| !g.is_finite())
+            || !self.saturation.kernel_at(&self.problem, target, &self.q_prev)
+            || !self.saturation.project(&mut self.work)
+        {
+            return false;
+        }
+        let mut speed: f64 = 0.0;
+        for (g, v) in self.work.iter().zip(&self.bounds.velocity) {
+            speed = speed.max(g.abs() / if v.is_finite() { *v } else { 1.0 });
+        }
+        if !(speed > 0.0 && speed.is_finite()) {
+            return false;
+        }
+        for i in 0..self.q.len() {
+            self.q_solve[i] = self.q_prev[i] - self.work[i] / speed * self.dt;
+        }
+        true
     }
 
     /// Each term's `max hᵢ` at `guard_q` into `out` (frames into `self.guard_frames`).
@@ -846,7 +900,6 @@ impl Controller {
                 && self.solver.settings().rule == crate::inverse::solver::Rule::InversionFree
                 && report.residual < report.initial_residual
                 && self.q_solve.iter().all(|v| v.is_finite());
-            let reference = if solved || progressed { Some(&self.q_solve[..]) } else { None };
             // The limited step starts from q_{k−1} (clamped into the box) or, with acceleration limits,
             // where the arm coasts to (q_{k−1} + q̇_{k−1} dt, at zero acceleration): the box is
             // centred there.
@@ -855,7 +908,25 @@ impl Controller {
                 self.q[i] = self.q_prev[i] + if accelerated { self.qd[i] * self.dt } else { 0.0 };
             }
             let eps = self.solver.settings().eps_lim;
-            let out = if solved && accelerated {
+            // Inside a barrier's margin the optimality rows cannot vanish and the solve stops
+            // unconverged; an iterate that still meets the task to NEAR_TASK carries the avoidance
+            // motion the barrier asks for, and the cascade follows its null-space part.
+            let guided = solved
+                || (matches!(report.status, Status::IterationLimit | Status::Stalled)
+                    && self.q_solve.iter().all(|v| v.is_finite())
+                    && self.saturation.residual_at(
+                        &self.problem,
+                        &target,
+                        &self.q_solve,
+                        &mut self.eps_coast,
+                    )
+                    && self.eps_coast[..self.problem.task.dim()].iter().map(|e| e * e).sum::<f64>().sqrt()
+                        <= NEAR_TASK);
+            // No solution inside a margin: the evasion point guides instead (both the cascade and
+            // the limited step).
+            let evading = !guided && !progressed && self.evasion_point(&target, t);
+            let guided = guided || evading;
+            let out = if guided && accelerated {
                 // Under acceleration limits: the braking-curve approach to the solution; when that
                 // misses the task, the limited step from it, pulled towards it in the null space
                 // (the task keeps priority, the secondary motion is what gets limited).
@@ -887,6 +958,7 @@ impl Controller {
                     ..out
                 }
             } else {
+                let reference = if solved || progressed || evading { Some(&self.q_solve[..]) } else { None };
                 self.saturation.solve(&self.problem, &target, &self.bx, reference, eps, &mut self.q)
             };
             limited = out.limited;

@@ -119,7 +119,6 @@ pub struct Saturation {
     kernel_ok: bool,
     kernel_held: Vec<bool>,
     kernel_full: Vec<f64>,
-    kernel_eps: [f64; 6],
 }
 
 impl Saturation {
@@ -146,7 +145,6 @@ impl Saturation {
             kernel_ok: false,
             kernel_held: vec![false; n],
             kernel_full: vec![0.0; m * n],
-            kernel_eps: [0.0; 6],
         }
     }
 
@@ -302,7 +300,6 @@ impl Saturation {
         }
         self.kernel_d.copy_from_slice(&self.d);
         self.kernel_full.copy_from_slice(&self.d);
-        self.kernel_eps = self.eps;
         self.kernel_held.fill(false);
         self.factor_kernel()
     }
@@ -312,11 +309,6 @@ impl Saturation {
         let ok = self.evaluate(problem, target, q).is_finite();
         *eps = self.eps;
         ok
-    }
-
-    /// `ε` at the configuration of the last [`Saturation::kernel_at`].
-    pub fn kernel_residual(&self) -> [f64; 6] {
-        self.kernel_eps
     }
 
     /// `out ← −D_Wᵀ (D_W D_Wᵀ)⁻¹ eps`: the least-norm joint step that removes the task residual
