@@ -152,3 +152,59 @@ kind = "min_displacement"
         approx::assert_relative_eq!(angle, std::f64::consts::PI, epsilon = 1e-12);
     }
 }
+
+/// A ball that appears 0.01 m from the forearm, inside the 0.05 m margin, and keeps coming, with the
+/// tool point held (position task), under Franka's acceleration and jerk limits: the arm evades
+/// within every limit (no freeze, no collision, the clearance grows), the tip stays on the point,
+/// and the verdict names the samples inside the margin; without avoidance the ball hits the arm.
+fn assert_evades_inside_margin(name: &str) {
+    let out = run(name, "franka");
+    let s = &out.summary;
+    assert!(s.limits_enforced && s.limits_given.acceleration == 7 && s.limits_given.jerk == 7, "{s:?}");
+    assert!(
+        s.qdot_ratio_max <= 1.0 && s.qddot_ratio_max <= 1.0 && s.qdddot_ratio_max <= 1.0,
+        "{name}: {s:?}"
+    );
+    assert_eq!(s.position_limit_violations, 0, "{name}");
+    assert!(s.clearance_min.unwrap() > 0.009, "{name}: {s:?}");
+    assert_eq!(s.velocity_reversals, 0, "{name}: no chatter");
+    let samples = &out.trajectory.samples;
+    let first = samples[0].observation.clearance.unwrap();
+    // No freeze: the arm moves away at once; 0.5 s in, it is well outside the margin.
+    assert!(samples[100].observation.clearance.unwrap() > first, "{name}: the arm evades within 0.1 s");
+    assert!(
+        samples[500].observation.clearance.unwrap() > 0.05 + 0.05,
+        "{name}: {:?}",
+        samples[500].observation.clearance
+    );
+    let on_point = samples.iter().filter(|x| x.error.position <= 1e-6).count();
+    assert!(
+        on_point * 100 >= samples.len() * 95,
+        "{name}: {on_point} of {} samples on the point",
+        samples.len()
+    );
+    assert!(
+        s.statuses.get("obstructed").copied().unwrap_or(0) > 0,
+        "{name}: the start inside the margin is reported"
+    );
+    let free = run(name, "no_avoid").summary;
+    assert!(free.clearance_min.unwrap() < 0.0, "{name}: without avoidance the ball hits: {free:?}");
+}
+
+#[test]
+fn arm7_evades_a_ball_that_appears_inside_the_margin() {
+    assert_evades_inside_margin("arm7_ball_inside_margin");
+}
+
+#[test]
+fn panda_evades_a_ball_that_appears_inside_the_margin() {
+    let file = suite::builtin("panda_ball_inside_margin").unwrap();
+    if let Some(missing) = file.missing_robot() {
+        eprintln!(
+            "panda_ball_inside_margin: SKIPPED: {} not found (the shared folder is absent)",
+            missing.display()
+        );
+        return;
+    }
+    assert_evades_inside_margin("panda_ball_inside_margin");
+}

@@ -27,10 +27,12 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("arm7_pose_sphere", include_str!("../../scenarios/arm7_pose_sphere.toml")),
     ("arm7_start_ik", include_str!("../../scenarios/arm7_start_ik.toml")),
     ("arm7_jump_turn", include_str!("../../scenarios/arm7_jump_turn.toml")),
+    ("arm7_ball_inside_margin", include_str!("../../scenarios/arm7_ball_inside_margin.toml")),
     ("panda_pose_sphere", include_str!("../../scenarios/panda_pose_sphere.toml")),
     ("arm7_self_sweep", include_str!("../../scenarios/arm7_self_sweep.toml")),
     ("panda_self_sweep", include_str!("../../scenarios/panda_self_sweep.toml")),
     ("panda_mesh_self", include_str!("../../scenarios/panda_mesh_self.toml")),
+    ("panda_ball_inside_margin", include_str!("../../scenarios/panda_ball_inside_margin.toml")),
 ];
 
 /// The folder the built-in scenarios' relative paths (a sensor's CSV, a URDF) are relative to: the
