@@ -88,7 +88,7 @@ pub enum Error {
     /// A `<mesh>` file was found in none of the places its filename can name.
     #[error(
         "link '{link}': <mesh filename=\"{uri}\"> not found; tried: {}{}",
-        if .tried.is_empty() { "nothing (no package path given; pass one, e.g. --package-path DIR)".to_string() }
+        if .tried.is_empty() { "nothing (no package root given: `--package-path DIR` for `elude inspect` and `elude self-pairs`, `[robot] package_path = [\"DIR\"]` in a scenario, `Robot.from_urdf(..., package_path=...)` in Python)".to_string() }
         else { .tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ") },
         if .uri.starts_with("package://") { "; package:// URIs resolve to <package root>/NAME/rest for each package root" } else { "" }
     )]

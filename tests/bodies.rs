@@ -375,6 +375,8 @@ fn inspect_lists_bodies_with_a_package_path() {
     // Without a package path the report says why; with a wrong one it is an error naming the path.
     let text = String::from_utf8_lossy(&run(&[]).stdout).into_owned();
     assert!(text.contains("collision bodies: not loaded:"), "{text}");
+    // … and names where a package root goes for each front end.
+    assert!(text.contains("--package-path DIR") && text.contains("[robot] package_path"), "{text}");
     let out = run(&["--package-path", "/nonexistent"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/example-robot-data"));
