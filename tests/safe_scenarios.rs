@@ -208,3 +208,42 @@ fn panda_evades_a_ball_that_appears_inside_the_margin() {
     }
     assert_evades_inside_margin("panda_ball_inside_margin");
 }
+
+/// A target that runs out of reach at 0.6 m/s, holds there and comes back, under all four limits:
+/// every command within them, the stretch reported as `unreachable`, every value finite.
+fn assert_reaches_out_within_limits(name: &str) -> suite::RunOutput {
+    let out = run(name, "franka");
+    let s = &out.summary;
+    assert!(s.limits_enforced && s.limits_given.acceleration == 7 && s.limits_given.jerk == 7, "{s:?}");
+    assert!(
+        s.qdot_ratio_max <= 1.0 && s.qddot_ratio_max <= 1.0 && s.qdddot_ratio_max <= 1.0,
+        "{name}: {s:?}"
+    );
+    assert_eq!(s.position_limit_violations, 0, "{name}");
+    assert!(s.statuses.get("unreachable").copied().unwrap_or(0) > 1000, "{name}: {:?}", s.statuses);
+    assert!(out.trajectory.q.iter().all(|v| v.is_finite()), "{name}");
+    let paper = run(name, "paper").summary;
+    assert!(paper.qdot_ratio_max > 1.0, "{name}: unlimited, the stretch breaks the velocity limits");
+    out
+}
+
+#[test]
+fn arm7_reaches_out_within_the_four_limits_and_tracks_again() {
+    let out = assert_reaches_out_within_limits("arm7_reach_out");
+    let last = out.trajectory.samples.last().unwrap();
+    assert!(last.error.position <= 1e-6, "tracking resumed: {:?}", last.error);
+}
+
+#[test]
+fn panda_reaches_out_and_brakes_at_the_elbow_limit() {
+    let file = suite::builtin("panda_reach_out").unwrap();
+    if let Some(missing) = file.missing_robot() {
+        eprintln!("panda_reach_out: SKIPPED: {} not found (the shared folder is absent)", missing.display());
+        return;
+    }
+    let out = assert_reaches_out_within_limits("panda_reach_out");
+    // Joint 4 (upper limit −0.0698 rad) straightens into its limit and stops there.
+    let n = 7;
+    let q4_max = out.trajectory.q.chunks(n).map(|q| q[3]).fold(f64::NEG_INFINITY, f64::max);
+    assert!(q4_max <= -0.0698 && q4_max > -0.0698 - 1e-3, "{q4_max}");
+}

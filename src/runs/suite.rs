@@ -28,11 +28,13 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("arm7_start_ik", include_str!("../../scenarios/arm7_start_ik.toml")),
     ("arm7_jump_turn", include_str!("../../scenarios/arm7_jump_turn.toml")),
     ("arm7_ball_inside_margin", include_str!("../../scenarios/arm7_ball_inside_margin.toml")),
+    ("arm7_reach_out", include_str!("../../scenarios/arm7_reach_out.toml")),
     ("panda_pose_sphere", include_str!("../../scenarios/panda_pose_sphere.toml")),
     ("arm7_self_sweep", include_str!("../../scenarios/arm7_self_sweep.toml")),
     ("panda_self_sweep", include_str!("../../scenarios/panda_self_sweep.toml")),
     ("panda_mesh_self", include_str!("../../scenarios/panda_mesh_self.toml")),
     ("panda_ball_inside_margin", include_str!("../../scenarios/panda_ball_inside_margin.toml")),
+    ("panda_reach_out", include_str!("../../scenarios/panda_reach_out.toml")),
 ];
 
 /// The folder the built-in scenarios' relative paths (a sensor's CSV, a URDF) are relative to: the
