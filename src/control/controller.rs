@@ -215,8 +215,9 @@ pub struct Controller {
     held: Vec<bool>,
     /// The objective's gradient at `q_{k−1}` for the evasion point.
     evade: Extended,
-    /// The task residual at the coast point and the least-norm steps of the cascade step.
-    eps_coast: [f64; 6],
+    /// The task residuals at `q_{k−1}` for this tick's and the last tick's target, and the
+    /// least-norm steps of the cascade step.
+    eps_now: [f64; 6],
     eps_last: [f64; 6],
     delta_c: Vec<f64>,
     delta_p: Vec<f64>,
@@ -293,7 +294,7 @@ impl Controller {
             polish: TickBox::new(n),
             held: vec![false; n],
             evade: Extended::new(n, m),
-            eps_coast: [0.0; 6],
+            eps_now: [0.0; 6],
             eps_last: [0.0; 6],
             delta_c: vec![0.0; n],
             delta_p: vec![0.0; n],
@@ -650,14 +651,13 @@ impl Controller {
         // Joints the box holds leave the null space (saturation in the null space): the others
         // carry the null-space motion along ker D_W, and the task correction takes them over.
         self.held.fill(false);
-        let coast =
-            self.saturation.residual_at(&self.problem, &self.target, &self.q_prev, &mut self.eps_coast)
-                && self.saturation.residual_at(
-                    &self.problem,
-                    &self.prev_target,
-                    &self.q_prev,
-                    &mut self.eps_last,
-                );
+        let coast = self.saturation.residual_at(&self.problem, &self.target, &self.q_prev, &mut self.eps_now)
+            && self.saturation.residual_at(
+                &self.problem,
+                &self.prev_target,
+                &self.q_prev,
+                &mut self.eps_last,
+            );
         for i in 0..n {
             self.approach[i] = self.q_prev[i] + self.qd[i] * dt;
         }
@@ -691,11 +691,12 @@ impl Controller {
         if !(kernel && self.saturation.project(&mut self.work)) {
             self.work.fill(0.0);
         }
-        // velocity ← v*_T = (Δ_k − Δ_{k−1})/dt + Δ_{k−1}/T_p, with Δ_j the least-norm step at q_{k−1}
-        // that removes the task residual for the target of tick j: their difference maps the
-        // target's velocity (matched), Δ_{k−1} is the last command's own error (closed in T_p).
+        // velocity ← v*_T = (Δ_k − Δ_{k−1})/dt + b Δ_{k−1}/T_p, with Δ_j the least-norm step (the
+        // Jacobian of the coast point) that removes the residual at q_{k−1} for the target of tick
+        // j: their difference maps the target's velocity (matched), Δ_{k−1} is the last command's
+        // own error (closed in T_p).
         let eps_p = self.eps_last;
-        self.saturation.least_norm_step(&self.eps_coast, &mut self.delta_c);
+        self.saturation.least_norm_step(&self.eps_now, &mut self.delta_c);
         self.saturation.least_norm_step(&eps_p, &mut self.delta_p);
         // The gap's velocity is at most the braking velocity √(2 (s A / 2) |Δ|) of every joint (a
         // common factor: the direction is kept), so that a large gap is closed without overshoot.
@@ -914,13 +915,8 @@ impl Controller {
             let guided = solved
                 || (matches!(report.status, Status::IterationLimit | Status::Stalled)
                     && self.q_solve.iter().all(|v| v.is_finite())
-                    && self.saturation.residual_at(
-                        &self.problem,
-                        &target,
-                        &self.q_solve,
-                        &mut self.eps_coast,
-                    )
-                    && self.eps_coast[..self.problem.task.dim()].iter().map(|e| e * e).sum::<f64>().sqrt()
+                    && self.saturation.residual_at(&self.problem, &target, &self.q_solve, &mut self.eps_now)
+                    && self.eps_now[..self.problem.task.dim()].iter().map(|e| e * e).sum::<f64>().sqrt()
                         <= NEAR_TASK);
             // No solution inside a margin: the evasion point guides instead (both the cascade and
             // the limited step).
