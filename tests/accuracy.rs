@@ -25,11 +25,12 @@ fn guaranteed_margin_has_no_false_safe_point() {
 /// The ellipse, the ellipsoid and the cone frustum: the true shape is the superquadric, distances
 /// by dense sampling of its surface checked by the support-map lower bound (one test per shape, so
 /// that the three run in parallel).
-fn assert_no_false_safe_on_superquadric(index: usize) {
+fn assert_no_false_safe_on_superquadric(index: usize, samples: usize, seed: u64) {
     let cases: Vec<_> = StudyConfig::default().cases.into_iter().filter(|c| c.exact.is_none()).collect();
     assert_eq!(cases.len(), 3);
     let config = StudyConfig {
-        samples: 1_000_000,
+        samples,
+        seed,
         modes: vec![MarginMode::Guaranteed],
         box_margin_factor: 1.05,
         scatter_points: 0,
@@ -41,17 +42,24 @@ fn assert_no_false_safe_on_superquadric(index: usize) {
 
 #[test]
 fn guaranteed_margin_has_no_false_safe_point_on_the_first_superquadric() {
-    assert_no_false_safe_on_superquadric(0);
+    assert_no_false_safe_on_superquadric(0, 1_000_000, StudyConfig::default().seed);
 }
 
 #[test]
 fn guaranteed_margin_has_no_false_safe_point_on_the_second_superquadric() {
-    assert_no_false_safe_on_superquadric(1);
+    assert_no_false_safe_on_superquadric(1, 1_000_000, StudyConfig::default().seed);
+}
+
+// The third shape's exact distances are the slowest: its 10⁶ points as two seeded halves that run
+// in parallel (two different streams of the study's generator).
+#[test]
+fn guaranteed_margin_has_no_false_safe_point_on_the_third_superquadric_first_half() {
+    assert_no_false_safe_on_superquadric(2, 500_000, StudyConfig::default().seed);
 }
 
 #[test]
-fn guaranteed_margin_has_no_false_safe_point_on_the_third_superquadric() {
-    assert_no_false_safe_on_superquadric(2);
+fn guaranteed_margin_has_no_false_safe_point_on_the_third_superquadric_second_half() {
+    assert_no_false_safe_on_superquadric(2, 500_000, StudyConfig::default().seed + 1);
 }
 
 fn assert_no_false_safe(config: &StudyConfig) {
@@ -60,7 +68,7 @@ fn assert_no_false_safe(config: &StudyConfig) {
     for c in &report.cases {
         let r = &c.modes[0];
         assert_eq!(r.mode, MarginMode::Guaranteed);
-        assert_eq!(c.samples, 1_000_000);
+        assert_eq!(c.samples, config.samples);
         assert_eq!(
             r.false_safe, 0,
             "{}: {} false-safe points (worst accepted {:?})",
