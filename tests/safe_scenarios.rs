@@ -13,6 +13,18 @@ fn run(name: &str, variant: &str) -> suite::RunOutput {
     suite::run(&s).unwrap()
 }
 
+/// Whether the built-in scenario `name`'s robot file is absent (the shared folder is not there);
+/// says so when it is.
+fn robot_missing(name: &str) -> bool {
+    match suite::builtin(name).unwrap().missing_robot() {
+        Some(missing) => {
+            eprintln!("{name}: SKIPPED: {} not found (the shared folder is absent)", missing.display());
+            true
+        }
+        None => false,
+    }
+}
+
 /// The acceptance of an enforced run: limits kept, clear, and every sample converged to 1e-6 or a
 /// reported lag.
 fn assert_enforced(name: &str, s: &Summary) {
@@ -57,12 +69,7 @@ fn arm7_pose_sphere_keeps_limits_and_clearance() {
 
 #[test]
 fn panda_pose_sphere_keeps_limits_and_clearance() {
-    let file = suite::builtin("panda_pose_sphere").unwrap();
-    if let Some(missing) = file.missing_robot() {
-        eprintln!(
-            "panda_pose_sphere: SKIPPED: {} not found (the shared folder is absent)",
-            missing.display()
-        );
+    if robot_missing("panda_pose_sphere") {
         return;
     }
     let avoid = run("panda_pose_sphere", "avoid").summary;
@@ -198,12 +205,7 @@ fn arm7_evades_a_ball_that_appears_inside_the_margin() {
 
 #[test]
 fn panda_evades_a_ball_that_appears_inside_the_margin() {
-    let file = suite::builtin("panda_ball_inside_margin").unwrap();
-    if let Some(missing) = file.missing_robot() {
-        eprintln!(
-            "panda_ball_inside_margin: SKIPPED: {} not found (the shared folder is absent)",
-            missing.display()
-        );
+    if robot_missing("panda_ball_inside_margin") {
         return;
     }
     assert_evades_inside_margin("panda_ball_inside_margin");
@@ -236,9 +238,7 @@ fn arm7_reaches_out_within_the_four_limits_and_tracks_again() {
 
 #[test]
 fn panda_reaches_out_and_brakes_at_the_elbow_limit() {
-    let file = suite::builtin("panda_reach_out").unwrap();
-    if let Some(missing) = file.missing_robot() {
-        eprintln!("panda_reach_out: SKIPPED: {} not found (the shared folder is absent)", missing.display());
+    if robot_missing("panda_reach_out") {
         return;
     }
     let out = assert_reaches_out_within_limits("panda_reach_out");
