@@ -652,12 +652,7 @@ impl Controller {
         // carry the null-space motion along ker D_W, and the task correction takes them over.
         self.held.fill(false);
         let coast = self.saturation.residual_at(&self.problem, &self.target, &self.q_prev, &mut self.eps_now)
-            && self.saturation.residual_at(
-                &self.problem,
-                &self.prev_target,
-                &self.q_prev,
-                &mut self.eps_last,
-            );
+            && self.saturation.residual_again(&self.problem, &self.prev_target, &mut self.eps_last);
         for i in 0..n {
             self.approach[i] = self.q_prev[i] + self.qd[i] * dt;
         }

@@ -311,6 +311,15 @@ impl Saturation {
         ok
     }
 
+    /// `ε` for `target` at the configuration of the last [`Saturation::residual_at`] (its forward
+    /// kinematics reused) into `eps`; `false` when it is not finite.
+    pub fn residual_again(&self, problem: &Problem, target: &Target, eps: &mut [f64; 6]) -> bool {
+        let m = self.m;
+        let tip = self.kin.frames()[self.n];
+        problem.task.residual(target, &tip, &mut eps[..m]);
+        eps[..m].iter().all(|e| e.is_finite())
+    }
+
     /// `out ← −D_Wᵀ (D_W D_Wᵀ)⁻¹ eps`: the least-norm joint step that removes the task residual
     /// `eps` to first order, with the projector's Jacobian (held joints left out); `false` (out = 0)
     /// without one.
